@@ -1,0 +1,5 @@
+import sys
+
+from morphbench.cli import main
+
+sys.exit(main())

@@ -1,0 +1,221 @@
+"""The Spot templates and the xacro → URDF → MJCF pipeline, checked against the reference sheet."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+import yourdfpy
+
+from morphbench import robot_names as names
+from morphbench.model import ModelConfig, compile_model, render_urdf, summarize
+from morphbench.morphology import Morphology
+
+# ../shared/reference/spot.md, front-left leg; right legs negate y, hind legs negate the hip's x.
+HIP_ORIGIN = (0.29785, 0.055, 0.0)
+UPPER_LEG_ORIGIN = (0.0, 0.110945, 0.0)
+KNEE_ORIGIN = (0.025, 0.0, -0.3205)
+FOOT_CENTRE = (0.0, 0.0, -0.3365)
+RANGES = {"hx": (-0.785398, 0.785398), "hy": (-0.898845, 2.295108), "kn": (-2.7929, -0.254801)}
+RIGHT_HY_UPPER = 2.24506
+MENAGERIE_TOTAL_MASS_KG = 50.34
+SIGNS = {"fl": (1, 1), "fr": (1, -1), "hl": (-1, 1), "hr": (-1, -1)}  # (front, left)
+
+
+def _joint_types(model: mujoco.MjModel) -> list[int]:
+    return [int(t) for t in model.jnt_type]
+
+
+def test_plain_spot_has_twelve_actuators_and_no_slides(spot_models):
+    model = spot_models[0.0]
+    assert model.nu == 12
+    assert mujoco.mjtJoint.mjJNT_SLIDE not in _joint_types(model)
+    assert [model.actuator(i).name for i in range(model.nu)] == list(
+        names.actuated_joint_names(has_slide=False)
+    )
+
+
+def test_paper_variant_has_sixteen_actuators_and_four_slides(spot_models):
+    model = spot_models[0.15]
+    assert model.nu == 16
+    slides = [i for i, t in enumerate(model.jnt_type) if t == mujoco.mjtJoint.mjJNT_SLIDE]
+    assert [model.joint(i).name for i in slides] == [f"{leg}_ext" for leg in names.LEGS]
+    np.testing.assert_allclose(model.jnt_range[slides], [[0.0, 0.15]] * 4, atol=1e-9)
+    assert all(model.jnt_limited[slides])
+
+
+@pytest.mark.parametrize("stroke", [0.05, 0.15, 0.30])
+def test_full_slide_moves_the_foot_by_exactly_the_stroke(stroke):
+    model = compile_model(Morphology(stroke))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.HOME_KEYFRAME).id)
+    for leg in names.LEGS:
+        qadr = model.jnt_qposadr[model.joint(f"{leg}_ext").id]
+        feet = []
+        for extension in (0.0, stroke):
+            data.qpos[qadr] = extension
+            mujoco.mj_kinematics(model, data)
+            feet.append(data.site(names.foot_site(leg)).xpos.copy())
+        assert np.linalg.norm(feet[1] - feet[0]) == pytest.approx(stroke, abs=1e-9)
+        # ... and straight along the lower leg, away from the knee.
+        knee = data.joint(f"{leg}_kn").xanchor
+        assert np.linalg.norm(feet[1] - knee) == pytest.approx(
+            np.linalg.norm(feet[0] - knee) + stroke, abs=1e-9
+        )
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_leg_kinematics_match_the_reference_sheet(spot_models, stroke):
+    model = spot_models[stroke]
+    for leg, (front, left) in SIGNS.items():
+        np.testing.assert_allclose(
+            model.body(f"{leg}_hip").pos,
+            [front * HIP_ORIGIN[0], left * HIP_ORIGIN[1], 0.0],
+            atol=1e-3,
+        )
+        np.testing.assert_allclose(
+            model.body(f"{leg}_uleg").pos, [0.0, left * UPPER_LEG_ORIGIN[1], 0.0], atol=1e-3
+        )
+        np.testing.assert_allclose(model.body(f"{leg}_lleg").pos, KNEE_ORIGIN, atol=1e-3)
+        # The foot centre in the lower-leg frame, with the slide (if any) retracted.
+        data = mujoco.MjData(model)
+        data.qpos[3] = 1.0
+        mujoco.mj_kinematics(model, data)
+        lleg = data.body(f"{leg}_lleg")
+        foot_in_lleg = lleg.xmat.reshape(3, 3).T @ (data.site(names.foot_site(leg)).xpos - lleg.xpos)
+        np.testing.assert_allclose(foot_in_lleg, FOOT_CENTRE, atol=1e-3)
+        # Zero pose: the foot is straight below the sum of all offsets.
+        expected = np.array(
+            [front * HIP_ORIGIN[0] + KNEE_ORIGIN[0], left * (HIP_ORIGIN[1] + UPPER_LEG_ORIGIN[1]),
+             KNEE_ORIGIN[2] + FOOT_CENTRE[2]]
+        )
+        np.testing.assert_allclose(data.site(names.foot_site(leg)).xpos, expected, atol=1e-3)
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_joint_ranges_are_radians_from_the_reference(spot_models, stroke):
+    model = spot_models[stroke]
+    for leg, (_, left) in SIGNS.items():
+        for suffix, (low, high) in RANGES.items():
+            if suffix == "hy" and left == -1:
+                high = RIGHT_HY_UPPER
+            np.testing.assert_allclose(model.joint(f"{leg}_{suffix}").range, [low, high], atol=1e-4)
+
+
+def test_total_mass_is_the_documented_one(spot_models):
+    # docs/model.md: Menagerie's 50.34 kg; each prismatic leg adds a 0.5 kg stator and 0.1 kg slider.
+    assert summarize(Morphology(0.0), spot_models[0.0]).total_mass_kg == pytest.approx(
+        MENAGERIE_TOTAL_MASS_KG, abs=1e-9
+    )
+    assert summarize(Morphology(0.15), spot_models[0.15]).total_mass_kg == pytest.approx(
+        MENAGERIE_TOTAL_MASS_KG + 4 * (0.5 + 0.1), abs=1e-9
+    )
+    heavier = compile_model(Morphology(0.15, actuator_mass_kg=1.0))
+    assert heavier.body(names.BASE_BODY).subtreemass[0] == pytest.approx(50.34 + 4 * 1.1)
+
+
+def test_foot_radius_is_a_template_argument():
+    model = compile_model(Morphology(0.0, foot_radius_m=0.05))
+    for leg in names.LEGS:
+        assert model.geom(names.foot_geom(leg)).size[0] == pytest.approx(0.05)
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_holding_home_for_two_seconds_keeps_the_base_up(spot_models, stroke):
+    model = spot_models[stroke]
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.HOME_KEYFRAME).id)
+    np.testing.assert_allclose(data.ctrl, data.qpos[7:])  # ctrl holds the pose in qpos
+    lowest = np.inf
+    for _ in range(round(2.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+        lowest = min(lowest, data.qpos[2])
+    base_z_axis_up = data.xmat[model.body(names.BASE_BODY).id].reshape(3, 3)[2, 2]
+    assert base_z_axis_up > math.cos(math.radians(5.0))
+    assert lowest > 0.35
+    assert np.abs(data.qvel).max() < 0.05  # it has come to rest, not still falling
+    touching = {model.geom(c.geom2).name for c in data.contact[: data.ncon]}
+    assert touching == {names.foot_geom(leg) for leg in names.LEGS}
+
+
+def test_home_pose_is_the_same_standing_height_for_every_stroke(spot_models):
+    for model in spot_models.values():
+        assert model.key(names.HOME_KEYFRAME).qpos[2] == pytest.approx(ModelConfig().home_base_height_m)
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+        mujoco.mj_kinematics(model, data)
+        for leg in names.LEGS:  # each foot sphere touches z = 0 straight below its hip axis
+            foot = data.site(names.foot_site(leg)).xpos
+            # 1e-5 m: the MJCF writer keeps six significant digits of each angle.
+            assert foot[2] - model.geom(names.foot_geom(leg)).size[0] == pytest.approx(0.0, abs=1e-5)
+            assert foot[0] == pytest.approx(data.joint(f"{leg}_hy").xanchor[0], abs=1e-5)
+
+
+def test_actuators_are_pd_with_the_urdf_effort_limits(spot_models):
+    config = ModelConfig()
+    for stroke, model in spot_models.items():
+        for i in range(model.nu):
+            joint = model.joint(model.actuator_trnid[i, 0])
+            is_slide = model.jnt_type[joint.id] == mujoco.mjtJoint.mjJNT_SLIDE
+            drive = config.slide_drive if is_slide else config.revolute_drive
+            assert model.actuator_gainprm[i, 0] == drive.kp
+            np.testing.assert_allclose(model.actuator_biasprm[i, :3], [0.0, -drive.kp, -drive.kv])
+            effort = {"hx": 45.0, "hy": 45.0, "kn": 115.0, "ext": 500.0}[joint.name.split("_")[1]]
+            np.testing.assert_allclose(model.actuator_forcerange[i], [-effort, effort])
+            np.testing.assert_allclose(model.actuator_ctrlrange[i], model.jnt_range[joint.id])
+            assert model.dof_armature[model.jnt_dofadr[joint.id]] == drive.armature
+
+
+def test_sensors_camera_and_scene_are_present(spot_models):
+    for stroke, model in spot_models.items():
+        sensors = {model.sensor(i).name for i in range(model.nsensor)}
+        assert {names.BASE_QUAT_SENSOR, names.BASE_GYRO_SENSOR, names.BASE_ACCEL_SENSOR,
+                names.BASE_LINVEL_SENSOR, names.BASE_GLOBAL_LINVEL_SENSOR} <= sensors
+        assert {names.foot_pos_sensor(leg) for leg in names.LEGS} <= sensors
+        assert {names.actuator_force_sensor(j) for j in names.actuated_joint_names(stroke > 0)} <= sensors
+        assert model.camera(names.TRACKING_CAMERA).id >= 0
+        assert model.nlight >= 1
+        assert model.geom(names.FLOOR_GEOM).type == mujoco.mjtGeom.mjGEOM_PLANE
+
+
+def test_collision_shapes_are_box_capsules_and_spheres(spot_models):
+    model = spot_models[0.15]
+    robot = [i for i in range(model.ngeom) if model.geom_bodyid[i] != 0]
+    kinds = {model.geom(i).name: int(model.geom_type[i]) for i in robot}
+    assert kinds[names.BASE_GEOM] == mujoco.mjtGeom.mjGEOM_BOX
+    np.testing.assert_allclose(model.geom(names.BASE_GEOM).size * 2, [0.85, 0.24, 0.18])
+    for leg in names.LEGS:
+        assert kinds[names.thigh_geom(leg)] == mujoco.mjtGeom.mjGEOM_CAPSULE
+        assert kinds[names.shank_geom(leg)] == mujoco.mjtGeom.mjGEOM_CAPSULE
+        assert kinds[names.foot_geom(leg)] == mujoco.mjtGeom.mjGEOM_SPHERE
+    assert len(robot) == 13
+    # The robot never collides with itself: only geoms of the ground have conaffinity.
+    assert all(model.geom_conaffinity[i] == 0 for i in robot)
+
+
+def test_written_mjcf_says_radians(spot_mjcf):
+    for xml in spot_mjcf.values():
+        assert '<compiler angle="radian"' in xml
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_urdf_loads_in_an_independent_parser(tmp_path, stroke):
+    path = tmp_path / "spot.urdf"
+    path.write_text(render_urdf(Morphology(stroke)))
+    robot = yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
+    movable = [j for j in robot.robot.joints if j.type != "fixed"]
+    assert len(movable) == (16 if stroke else 12)
+    prismatic = [j for j in movable if j.type == "prismatic"]
+    assert len(prismatic) == (4 if stroke else 0)
+    for joint in prismatic:
+        assert (joint.limit.lower, joint.limit.upper) == (0.0, stroke)
+    # Forward kinematics of an independent parser agrees on the foot position at the zero pose.
+    foot_link = "fl_foot" if stroke else "fl_lleg"
+    foot_offset = np.array([0, 0, 0.0 if stroke else FOOT_CENTRE[2]])
+    transform = robot.get_transform(foot_link, "body")
+    foot = transform[:3, :3] @ foot_offset + transform[:3, 3]
+    expected = [HIP_ORIGIN[0] + KNEE_ORIGIN[0], HIP_ORIGIN[1] + UPPER_LEG_ORIGIN[1],
+                KNEE_ORIGIN[2] + FOOT_CENTRE[2]]
+    np.testing.assert_allclose(foot, expected, atol=1e-6)
