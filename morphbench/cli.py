@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from morphbench.errors import MorphbenchError
+from morphbench.files import write_atomically
 from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
+from morphbench.terrain.generators import ALL_KINDS
 
 EXIT_BAD_INPUT = 2
 
@@ -32,6 +38,61 @@ def _command_model(args: argparse.Namespace) -> None:
     print(summary.format())
     print(f"wrote                  {urdf_path}")
     print(f"wrote                  {xml_path}")
+
+
+def _checked_output_path(text: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
+    """Refuse an output path before any work is done: wrong suffix, missing or unwritable folder."""
+    if text is None:
+        return None
+    path = Path(text)
+    if path.suffix.lower() not in suffixes:
+        raise MorphbenchError(f"The {what} file must end in {' or '.join(suffixes)}, got {text!r}.")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise MorphbenchError(f"Cannot write {text!r}: the folder {str(folder)!r} does not exist.")
+    if not os.access(folder, os.W_OK) or path.is_dir():
+        raise MorphbenchError(f"Cannot write {text!r}: the path is not writable.")
+    return path
+
+
+def _command_terrain(args: argparse.Namespace) -> None:
+    from morphbench.terrain import generators
+
+    generators.check_kind(args.kind)
+    level = None
+    if args.level is not None:
+        try:
+            level = int(args.level)
+        except ValueError:
+            raise MorphbenchError(f"The terrain level must be a whole number from 1 to 12, got {args.level!r}.") from None
+        generators.check_level(level)
+    seed = int(parse_number(args.seed, "seed"))
+    resolution_m = parse_number(args.resolution, "resolution")
+    if not 0.01 <= resolution_m <= 0.5:
+        raise MorphbenchError(f"The resolution must be between 0.01 and 0.5 m, got {resolution_m:g}.")
+    save_path = _checked_output_path(args.save, (".npz",), "--save")
+    image_path = _checked_output_path(args.image, (".png", ".pdf", ".svg"), "--image")
+
+    params = generators.eval_params(args.kind) if level is None else generators.level_params(args.kind, level)
+    geometry = generators.TileGeometry(resolution_m=resolution_m)
+    heights = generators.generate_tile(params, seed, geometry).astype(np.float32)
+    label = f"{args.kind}, " + ("evaluation parameters" if level is None else f"level {level}")
+    print(f"terrain      {label}, seed {seed}")
+    print(f"parameters   {params}")
+    print(f"grid         {heights.shape[0]} × {heights.shape[1]} vertices at {resolution_m:g} m "
+          f"({geometry.size_m:g} m tile, {heights.nbytes / 1e3:.1f} kB as float32)")
+    platform = heights[geometry.cells // 2, geometry.cells // 2]
+    # (+ 0.0 turns the pits' -0.0 into 0.0 for printing)
+    print(f"heights      {heights.min() + 0.0:+.3f} to {heights.max() + 0.0:+.3f} m, "
+          f"platform at {platform + 0.0:+.3f} m")
+    if save_path is not None:
+        write_atomically(save_path, lambda tmp: np.savez(tmp, heights=heights, horizontal_scale=np.float32(resolution_m)))
+        print(f"wrote        {save_path}")
+    if image_path is not None:
+        from morphbench.terrain.render import save_surface_image
+
+        write_atomically(image_path, lambda tmp: save_surface_image(heights, resolution_m, tmp, label))
+        print(f"wrote        {image_path}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -68,6 +129,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="mass of each added linear actuator in kg, used when stroke > 0 (default 0.5)",
     )
     model.set_defaults(handler=_command_model)
+
+    terrain = commands.add_parser(
+        "terrain",
+        help="generate one terrain tile, print its statistics, save it or draw it",
+        description=(
+            "Generate one 8 m × 8 m terrain tile of KIND, at a difficulty level (1-12, the paper's "
+            "training ranges) or at the paper's evaluation parameters."
+        ),
+    )
+    terrain.add_argument("kind", metavar="KIND", help="one of: " + ", ".join(ALL_KINDS))
+    which = terrain.add_mutually_exclusive_group(required=True)
+    which.add_argument("--level", metavar="L", help="difficulty level, 1 (easiest) to 12 (hardest)")
+    which.add_argument("--eval", action="store_true", help="use the paper's evaluation parameters")
+    terrain.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
+    terrain.add_argument("--resolution", default="0.1", metavar="M", help="grid spacing in metres (default 0.1)")
+    terrain.add_argument("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)")
+    terrain.add_argument("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)")
+    terrain.set_defaults(handler=_command_terrain)
     return parser
 
 

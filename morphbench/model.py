@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
 from pathlib import Path
 
 import mujoco
@@ -19,6 +18,7 @@ import xacro
 
 from morphbench import robot_names as names
 from morphbench.errors import MorphbenchError
+from morphbench.files import write_text_atomically
 from morphbench.morphology import Morphology
 from morphbench.templates import spot_template
 
@@ -314,20 +314,7 @@ def write_model(
         urdf_path = out / f"{morphology.name}.urdf"
         xml_path = out / f"{morphology.name}.xml"
         for path, text in ((urdf_path, urdf_text), (xml_path, mjcf_text)):
-            _write_atomically(path, text)
+            write_text_atomically(path, text)
     except OSError as error:
         raise MorphbenchError(f"Cannot write into {str(out)!r}: {error.strerror}.") from None
     return urdf_path, xml_path, summarize(morphology, model)
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    # A crash mid-write leaves a stray temporary file, never a truncated model.
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-

@@ -1,0 +1,187 @@
+"""Terrain maps: tiles laid out on one height field, with the spawn point of every tile.
+
+The training map is the paper's curriculum grid (rows = difficulty levels, columns = terrain types);
+the evaluation map is a 5 × 5 tiling of one type at its evaluation parameters. Either becomes one
+MuJoCo height field (`attach_to_spec`), centred on the world origin, with a flat border around it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+
+from morphbench import robot_names as names
+from morphbench.errors import MorphbenchError
+from morphbench.terrain.generators import (
+    ALL_KINDS,
+    MAX_LEVEL,
+    TRAINING_KINDS,
+    TileGeometry,
+    check_kind,
+    eval_params,
+    generate_tile,
+    level_params,
+)
+
+HFIELD_NAME = "terrain"
+HFIELD_BASE_THICKNESS_M = 1.0  # solid below the lowest point, so nothing falls through pits
+
+
+@dataclasses.dataclass(frozen=True)
+class HeightField:
+    """Vertex heights on a regular grid: row index is y, column index is x (MuJoCo's layout)."""
+
+    heights_m: np.ndarray
+    """[nrow, ncol] float32 heights [m]."""
+    resolution_m: float
+    """Grid spacing [m], the same in x and y."""
+    origin_xy_m: tuple[float, float]
+    """World x, y [m] of vertex (0, 0)."""
+
+    @property
+    def extent_xy_m(self) -> tuple[float, float]:
+        nrow, ncol = self.heights_m.shape
+        return ((ncol - 1) * self.resolution_m, (nrow - 1) * self.resolution_m)
+
+    @property
+    def centre_xy_m(self) -> tuple[float, float]:
+        width, depth = self.extent_xy_m
+        return (self.origin_xy_m[0] + width / 2, self.origin_xy_m[1] + depth / 2)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the heights as MuJoCo (and MJX) store them: one float32 per vertex."""
+        return self.heights_m.size * 4
+
+    def mujoco_hfield(self) -> tuple[np.ndarray, list[float], float]:
+        """Normalised data in [0, 1], MuJoCo's `size` (rx, ry, z range, base) and the geom's z."""
+        low, high = float(self.heights_m.min()), float(self.heights_m.max())
+        z_range = max(high - low, 1e-6)  # MuJoCo needs a positive elevation range, even when flat
+        data = (self.heights_m.astype(np.float64) - low) / z_range
+        width, depth = self.extent_xy_m
+        return data, [width / 2, depth / 2, z_range, HFIELD_BASE_THICKNESS_M], low
+
+
+@dataclasses.dataclass(frozen=True)
+class TerrainMap:
+    """A grid of tiles on one height field."""
+
+    heightfield: HeightField
+    kinds: tuple[str, ...]
+    """Terrain kind of each tile column."""
+    levels: tuple[int | None, ...]
+    """Difficulty level of each tile row (None: evaluation parameters)."""
+    spawn_origins_m: np.ndarray
+    """[rows, columns, 3] world position of each tile's platform centre (z = ground height)."""
+    geometry: TileGeometry
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.spawn_origins_m.shape[:2]
+
+
+def _assemble(
+    tiles: list[list[np.ndarray]], geometry: TileGeometry, border_m: float
+) -> tuple[HeightField, np.ndarray]:
+    """Lay tiles out row by row (row = +y), add a flat border, centre the field on the origin."""
+    if border_m < 0:
+        raise MorphbenchError(f"The border must be at least 0 m, got {border_m:g}.")
+    border = round(border_m / geometry.resolution_m)
+    grid = np.block(tiles)
+    # One more vertex row and column close the last tiles; then the flat border.
+    grid = np.pad(grid, ((0, 1), (0, 1)))
+    grid = np.pad(grid, border)
+    nrow, ncol = grid.shape
+    origin = (-(ncol - 1) * geometry.resolution_m / 2, -(nrow - 1) * geometry.resolution_m / 2)
+    heightfield = HeightField(grid.astype(np.float32), geometry.resolution_m, origin)
+    rows, columns = len(tiles), len(tiles[0])
+    centre = geometry.cells // 2
+    spawn = np.zeros((rows, columns, 3))
+    for r in range(rows):
+        for c in range(columns):
+            i, j = border + r * geometry.cells + centre, border + c * geometry.cells + centre
+            spawn[r, c] = (
+                origin[0] + j * geometry.resolution_m,
+                origin[1] + i * geometry.resolution_m,
+                float(grid[i, j]),
+            )
+    return heightfield, spawn
+
+
+def training_map(
+    seed: int = 0,
+    kinds: tuple[str, ...] = TRAINING_KINDS,
+    levels: int = MAX_LEVEL,
+    geometry: TileGeometry = TileGeometry(),
+    border_m: float = 10.0,
+) -> TerrainMap:
+    """The curriculum map: tile (row l-1, column k) is kind k at level l."""
+    for kind in kinds:
+        check_kind(kind)
+    rng = np.random.default_rng(seed)
+    tiles = [
+        [generate_tile(level_params(kind, level), int(rng.integers(2**31)), geometry) for kind in kinds]
+        for level in range(1, levels + 1)
+    ]
+    heightfield, spawn = _assemble(tiles, geometry, border_m)
+    return TerrainMap(heightfield, tuple(kinds), tuple(range(1, levels + 1)), spawn, geometry)
+
+
+def evaluation_map(
+    kind: str,
+    seed: int = 0,
+    tiles_per_side: int = 5,
+    geometry: TileGeometry = TileGeometry(),
+    border_m: float = 10.0,
+) -> TerrainMap:
+    """A tiles_per_side² tiling of one kind at its evaluation parameters; random kinds differ per tile."""
+    check_kind(kind)
+    rng = np.random.default_rng(seed)
+    params = eval_params(kind)
+    tiles = [
+        [generate_tile(params, int(rng.integers(2**31)), geometry) for _ in range(tiles_per_side)]
+        for _ in range(tiles_per_side)
+    ]
+    heightfield, spawn = _assemble(tiles, geometry, border_m)
+    return TerrainMap(heightfield, (kind,) * tiles_per_side, (None,) * tiles_per_side, spawn, geometry)
+
+
+def showcase_map(
+    kinds: tuple[str, ...] = ALL_KINDS,
+    seed: int = 0,
+    geometry: TileGeometry = TileGeometry(),
+    border_m: float = 2.0,
+) -> TerrainMap:
+    """One tile of each kind at its evaluation parameters, side by side in x (Fig. 2, self-tests)."""
+    for kind in kinds:
+        check_kind(kind)
+    rng = np.random.default_rng(seed)
+    tiles = [[generate_tile(eval_params(kind), int(rng.integers(2**31)), geometry) for kind in kinds]]
+    heightfield, spawn = _assemble(tiles, geometry, border_m)
+    return TerrainMap(heightfield, tuple(kinds), (None,), spawn, geometry)
+
+
+def attach_to_spec(spec: mujoco.MjSpec, heightfield: HeightField, friction: float = 1.0) -> None:
+    """Replace the scene's floor plane (if any) by the height field, with the floor's contact settings."""
+    floor = next((g for g in spec.geoms if g.name == names.FLOOR_GEOM), None)
+    material = ""
+    if floor is not None:
+        material = floor.material
+        spec.delete(floor)
+    data, size, z_low = heightfield.mujoco_hfield()
+    nrow, ncol = data.shape
+    spec.add_hfield(name=HFIELD_NAME, size=size, nrow=nrow, ncol=ncol, userdata=data.ravel().tolist())
+    centre_x, centre_y = heightfield.centre_xy_m
+    spec.worldbody.add_geom(
+        name=names.TERRAIN_GEOM,
+        type=mujoco.mjtGeom.mjGEOM_HFIELD,
+        hfieldname=HFIELD_NAME,
+        pos=[centre_x, centre_y, z_low],
+        material=material,
+        contype=0,
+        conaffinity=1,
+        condim=3,
+        friction=[friction, 0.005, 0.0001],
+    )
