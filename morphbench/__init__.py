@@ -7,5 +7,13 @@ evaluate by Cost of Transport, and turn the results into a paper's figures.
 from morphbench.errors import MorphbenchError
 from morphbench.morphology import MAX_STROKE_M, Morphology
 
+
+def make_env(*args, **kwargs):
+    """The locomotion task; see `morphbench.env.make_env` (imported lazily: it loads JAX)."""
+    from morphbench.env import make_env as _make_env
+
+    return _make_env(*args, **kwargs)
+
+
 __version__ = "0.1.0"
-__all__ = ["MAX_STROKE_M", "Morphology", "MorphbenchError", "__version__"]
+__all__ = ["MAX_STROKE_M", "Morphology", "MorphbenchError", "__version__", "make_env"]

@@ -49,6 +49,9 @@ class ModelConfig:
     """Few iterations keep MJX fast; the standing test shows they suffice."""
     line_search_iterations: int = 8
     floor_friction: float = 1.0
+    robot_friction: float = 0.3
+    """MuJoCo uses the larger of two touching geoms' friction: the robot carries the bottom of
+    the task's randomisation range (0.3–1.25), so the ground's friction is the one that counts."""
     home_base_height_m: float = 0.50
     """Standing base height, the same for every variant: the home pose puts each foot straight
     below its hip-flexion axis at this height, with the knee pointing backwards as on Spot."""
@@ -100,7 +103,7 @@ def build_spec(morphology: Morphology, config: ModelConfig = ModelConfig()) -> m
     base = spec.body(names.BASE_BODY)
     base.add_freejoint(name=names.ROOT_JOINT)
     _use_capsules(spec)
-    _filter_contacts(spec)
+    _filter_contacts(spec, config)
     _add_drives(spec, morphology, config)
     _add_sites_and_sensors(spec, morphology)
     _add_scenery(spec, base, config)
@@ -132,12 +135,13 @@ def _use_capsules(spec: mujoco.MjSpec) -> None:
             geom.size = [radius, max(half_length - radius, 1e-4), 0.0]
 
 
-def _filter_contacts(spec: mujoco.MjSpec) -> None:
+def _filter_contacts(spec: mujoco.MjSpec, config: ModelConfig) -> None:
     # The robot collides with the ground only (contype 1, conaffinity 0 never matches itself);
     # ground geoms get contype 0, conaffinity 1. Few pairs keep MJX fast.
     for geom in spec.geoms:
         geom.contype, geom.conaffinity = 1, 0
         geom.condim = 3
+        geom.friction = [config.robot_friction, 0.005, 0.0001]
 
 
 def _add_drives(spec: mujoco.MjSpec, morphology: Morphology, config: ModelConfig) -> None:

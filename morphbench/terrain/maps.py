@@ -138,14 +138,27 @@ def evaluation_map(
 ) -> TerrainMap:
     """A tiles_per_side² tiling of one kind at its evaluation parameters; random kinds differ per tile."""
     check_kind(kind)
+    return tiling_map(kind, None, seed, tiles_per_side, geometry, border_m)
+
+
+def tiling_map(
+    kind: str,
+    level: int | None,
+    seed: int = 0,
+    tiles_per_side: int = 5,
+    geometry: TileGeometry = TileGeometry(),
+    border_m: float = 10.0,
+) -> TerrainMap:
+    """A tiles_per_side² tiling of one kind at one level (None: the evaluation parameters)."""
+    check_kind(kind)
     rng = np.random.default_rng(seed)
-    params = eval_params(kind)
+    params = eval_params(kind) if level is None else level_params(kind, level)
     tiles = [
         [generate_tile(params, int(rng.integers(2**31)), geometry) for _ in range(tiles_per_side)]
         for _ in range(tiles_per_side)
     ]
     heightfield, spawn = _assemble(tiles, geometry, border_m)
-    return TerrainMap(heightfield, (kind,) * tiles_per_side, (None,) * tiles_per_side, spawn, geometry)
+    return TerrainMap(heightfield, (kind,) * tiles_per_side, (level,) * tiles_per_side, spawn, geometry)
 
 
 def showcase_map(

@@ -1,0 +1,169 @@
+"""The locomotion task's settings: frozen dataclasses whose defaults follow the paper.
+
+Where the paper is silent (reward scales, σ, command ranges, noise, desired height) the values
+follow Rudin et al. 2021 (legged_gym); docs/task.md gives every choice with its reason. Seconds
+become control steps in one place, `TaskConfig.steps`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from morphbench.errors import MorphbenchError
+
+
+@dataclasses.dataclass(frozen=True)
+class CommandConfig:
+    """Velocity commands, sampled uniformly at every episode start."""
+
+    vx_mps: tuple[float, float] = (-1.0, 1.0)
+    """Forward velocity range, base yaw frame [m/s]."""
+    vy_mps: tuple[float, float] = (-0.5, 0.5)
+    """Sideways velocity range [m/s]."""
+    wz_radps: tuple[float, float] = (-1.0, 1.0)
+    """Yaw-rate range [rad/s]."""
+    resample_s: float | None = 10.0
+    """Draw a new command every this many seconds within an episode; None keeps one per episode."""
+
+
+@dataclasses.dataclass(frozen=True)
+class NoiseConfig:
+    """Uniform measurement noise, ± these amplitudes in SI units (legged_gym's, noise level 1)."""
+
+    enabled: bool = True
+    joint_pos_rad: float = 0.01
+    """Also used in metres for the slide joints."""
+    joint_vel_radps: float = 1.5
+    lin_vel_mps: float = 0.1
+    ang_vel_radps: float = 0.2
+    gravity: float = 0.05
+    """On the unit gravity vector in the base frame."""
+    height_m: float = 0.1
+
+
+@dataclasses.dataclass(frozen=True)
+class RandomizationConfig:
+    """The paper's domain randomisation (section III-D)."""
+
+    enabled: bool = True
+    friction: tuple[float, float] = (0.3, 1.25)
+    """Ground friction coefficient, drawn per episode."""
+    base_mass_delta_kg: tuple[float, float] = (-5.0, 5.0)
+    """Added to the base's mass, drawn per episode."""
+    variants: int = 32
+    """Size of the fixed pool of (friction, mass) pairs an episode draws from: MuJoCo C needs one
+    MjModel per pair, so the pool is finite; MJX uses the same pool so both backends agree."""
+    push_interval_s: float = 15.0
+    push_max_mps: float = 1.0
+    """Each push adds a horizontal base velocity of uniform size up to this, in a random direction."""
+
+
+@dataclasses.dataclass(frozen=True)
+class CurriculumConfig:
+    """The terrain curriculum of Rudin et al. 2021."""
+
+    initial_max_level: int = 5
+    """New robots start on levels 1..initial_max_level."""
+    promote_fraction_of_tile: float = 0.5
+    """Promoted when it walked farther than this fraction of a tile's side (4 m of 8 m)."""
+    demote_fraction_of_command: float = 0.5
+    """Demoted when it walked less than this fraction of its commanded distance over an episode."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RewardScales:
+    """Weight of each reward term (per second: the env multiplies by the control step).
+
+    Set a weight to 0 to switch a term off; terms never depend on each other's weights.
+    """
+
+    tracking_lin_vel: float = 1.0
+    tracking_ang_vel: float = 0.5
+    base_height: float = -50.0
+    orientation: float = -5.0
+    lin_vel_z: float = -2.0
+    ang_vel_xy: float = -0.05
+    torques: float = -0.1
+    """On Σ (τ_i / τ_max_i)²: normalised by each actuator's limit so newton and newton-metre
+    actuators count alike (legged_gym's -1e-5 Σ τ² is about -0.13 of this for Spot's knee)."""
+    action_rate: float = -0.01
+    collision: float = -1.0
+    feet_air_time: float = 1.0
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskConfig:
+    """Everything the locomotion task needs beyond the robot and the terrain."""
+
+    control_dt_s: float = 0.02
+    """Policy period: 50 Hz. The physics step comes from the model (5 ms): 4 substeps."""
+    episode_length_s: float = 20.0
+    action_scale_rad: float = 0.25
+    """Revolute targets are home ± this × action."""
+    slide_action_scale_fraction: float = 0.5
+    """Slide targets are home ± this × stroke × action: ±1 spans the whole stroke from mid-stroke."""
+    tracking_sigma: float = 0.5
+    """σ of exp(−‖v − v*‖² / σ²) [m/s, rad/s]; σ² = 0.25 as in legged_gym."""
+    desired_base_height_m: float = 0.47
+    """Above the mean ground height under the scan; Spot stands at 0.47–0.48 m on its home pose."""
+    feet_air_time_target_s: float = 0.5
+    height_obs_offset_m: float = 0.5
+    """The scan is observed as clip(base z − ground − offset, −1, 1) (legged_gym)."""
+    blow_up_velocity: float = 100.0
+    """A generalised velocity beyond this (m/s or rad/s), or a NaN, ends the episode at once."""
+    clip_reward_at_zero: bool = True
+    """legged_gym's only_positive_rewards: early in training, penalties outweigh tracking, and an
+    unclipped return would teach the robot to fall early to stop them."""
+    auto_reset: bool = True
+    """Reset finished episodes inside step (on for training, off for evaluation)."""
+    spawn_at_centre: bool = False
+    """Start every episode at the centre tile's platform, facing a random way (evaluation)."""
+    terrain_level: int = 12
+    """Level of a single-kind training terrain (`terrain=KIND`); the curriculum ignores it."""
+    terrain_seed: int = 0
+    observation_scales: tuple[tuple[str, float], ...] = (
+        ("command", 1.0),
+        ("joint_pos", 1.0),
+        ("joint_vel", 0.05),
+        ("last_action", 1.0),
+        ("gravity", 1.0),
+        ("base_lin_vel", 2.0),
+        ("base_ang_vel", 0.25),
+        ("heights", 5.0),
+    )
+    """legged_gym's observation scales."""
+    commands: CommandConfig = CommandConfig()
+    noise: NoiseConfig = NoiseConfig()
+    randomization: RandomizationConfig = RandomizationConfig()
+    curriculum: CurriculumConfig = CurriculumConfig()
+    rewards: RewardScales = RewardScales()
+
+    def steps(self, seconds: float) -> int:
+        """Seconds as whole control steps: the one place where this conversion happens."""
+        return max(1, round(seconds / self.control_dt_s))
+
+    def substeps(self, physics_dt_s: float) -> int:
+        substeps = round(self.control_dt_s / physics_dt_s)
+        if substeps < 1 or not math.isclose(substeps * physics_dt_s, self.control_dt_s, rel_tol=1e-6):
+            raise MorphbenchError(
+                f"The control step {self.control_dt_s:g} s is not a whole number of "
+                f"{physics_dt_s:g} s physics steps."
+            )
+        return substeps
+
+
+def apply_overrides(config: Any, overrides: dict[str, Any]) -> Any:
+    """Return a copy of a frozen config with `name` or `section.name` fields replaced."""
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        fields = {f.name for f in dataclasses.fields(config)}
+        if head not in fields:
+            raise MorphbenchError(
+                f"Unknown setting {key!r} for {type(config).__name__}; known: {', '.join(sorted(fields))}."
+            )
+        if rest:
+            value = apply_overrides(getattr(config, head), {rest: value})
+        config = dataclasses.replace(config, **{head: value})
+    return config

@@ -1,0 +1,286 @@
+"""The locomotion task: velocity tracking on rough terrain, written once for both engines.
+
+`LocomotionEnv` has Brax's `Env` interface (reset(rng), step(state, action), observation_size,
+action_size); every method is a pure function of its inputs, written for one robot, jittable and
+vmappable. The physics goes through a `PhysicsBackend` (MJX or MuJoCo C); nothing here knows which.
+
+Episodes end on base–terrain contact, on a physics blow-up (NaN or a velocity beyond
+`blow_up_velocity`), or after `episode_length_s`. With `auto_reset`, `step` starts the robot's next
+episode itself: curriculum update, new tile, command, randomised world. Brax's own auto-reset
+would restore the first state forever (DESIGN.md), so training wraps this env in `VmapWrapper` only.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from brax.envs.base import Env, State
+
+from morphbench.env import kinematics
+from morphbench.env.config import TaskConfig
+from morphbench.env.curriculum import next_level
+from morphbench.env.observation import assemble, observation_parts, observation_size
+from morphbench.env.physics import PhysicsBackend
+from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
+from morphbench.env.scene import SceneLayout
+from morphbench.terrain.maps import TerrainMap
+from morphbench.terrain.scan import HeightFieldArrays, ScanGrid, height_scan
+
+
+class PhysicsState(NamedTuple):
+    qpos: jax.Array
+    qvel: jax.Array
+    sensordata: jax.Array
+    """From the last physics substep; zeros right after a reset."""
+
+
+class LocomotionEnv(Env):
+    def __init__(
+        self,
+        layout: SceneLayout,
+        terrain: TerrainMap,
+        physics: PhysicsBackend,
+        config: TaskConfig,
+        home_qpos: np.ndarray,
+        num_variants: int,
+        curriculum: bool,
+    ):
+        self.layout = layout
+        self.terrain = terrain
+        self.physics = physics
+        self.config = config
+        self.curriculum = curriculum
+        self._home_qpos = jnp.asarray(home_qpos, jnp.float32)
+        self._num_variants = num_variants
+        self._parts = observation_parts(layout.nu, config)
+        self._field = HeightFieldArrays.from_heightfield(terrain.heightfield)
+        self._scan_offsets = jnp.asarray(ScanGrid().offsets_m(), jnp.float32)
+        self._spawn = jnp.asarray(terrain.spawn_origins_m, jnp.float32)
+        self._episode_steps = config.steps(config.episode_length_s)
+        self._push_steps = config.steps(config.randomization.push_interval_s)
+        resample = config.commands.resample_s
+        self._resample_steps = config.steps(resample) if resample else 0
+        self._default = jnp.asarray(layout.default_joint_pos, jnp.float32)
+        self._action_scale = jnp.asarray(layout.action_scale, jnp.float32)
+        self._ctrl_low = jnp.asarray(layout.ctrl_low, jnp.float32)
+        self._ctrl_high = jnp.asarray(layout.ctrl_high, jnp.float32)
+        self._effort = jnp.asarray(layout.effort_limit, jnp.float32)
+
+    # --- Brax's Env interface -------------------------------------------------------------
+
+    @property
+    def observation_size(self) -> int:
+        return observation_size(self._parts)
+
+    @property
+    def action_size(self) -> int:
+        return self.layout.nu
+
+    @property
+    def backend(self) -> str:
+        """Which engine steps the physics: 'mjx' or 'mujoco'."""
+        return self.physics.name
+
+    @property
+    def dt(self) -> float:
+        return self.config.control_dt_s
+
+    def reset(self, rng: jax.Array) -> State:
+        rng, row_key, col_key, start_key = jax.random.split(rng, 4)
+        rows, cols = self.terrain.shape
+        first_rows = min(self.config.curriculum.initial_max_level, rows) if self.curriculum else rows
+        row = jax.random.randint(row_key, (), 0, first_rows)
+        col = jax.random.randint(col_key, (), 0, cols)
+        if self.config.spawn_at_centre:
+            row, col = jnp.asarray(rows // 2), jnp.asarray(cols // 2)
+        return self._start_episode(start_key, row, col, self._zero_metrics())
+
+    def step(self, state: State, action: jax.Array) -> State:
+        config, layout, info = self.config, self.layout, state.info
+        rng, push_key, noise_key, command_key, reset_key = jax.random.split(info["rng"], 5)
+        action = jnp.clip(action, -1.0, 1.0)
+        target = jnp.clip(self._default + self._action_scale * action, self._ctrl_low, self._ctrl_high)
+
+        qvel = state.pipeline_state.qvel + self._push(push_key, info["steps"])
+        qpos, qvel, sensors = self.physics.step(state.pipeline_state.qpos, qvel, target, info["variant"])
+
+        quat = qpos[3:7] / jnp.linalg.norm(qpos[3:7])
+        base_lin_vel = kinematics.rotate_to_body(quat, qvel[0:3])
+        base_ang_vel = qvel[3:6]  # a free joint's angular velocity is already in the body frame
+        gravity = kinematics.projected_gravity(quat)
+        scan = height_scan(self._field, qpos[:3], kinematics.yaw(quat), self._scan_offsets)
+
+        foot_contact = sensors[layout.foot_contact_adr] > 0
+        touching = foot_contact | info["last_foot_contact"]  # legged_gym's filter for missed contacts
+        first_contact = (info["air_time_s"] > 0.0) & touching
+        air_time = info["air_time_s"] + config.control_dt_s
+
+        inputs = RewardInputs(
+            command=info["command"],
+            base_lin_vel=base_lin_vel,
+            base_ang_vel=base_ang_vel,
+            gravity=gravity,
+            base_height_m=jnp.mean(scan),
+            normalised_force=sensors[layout.actuator_force_adr] / self._effort,
+            action=action,
+            last_action=info["last_action"],
+            leg_contacts=sensors[layout.leg_contact_adr],
+            first_contact=first_contact,
+            air_time_s=air_time,
+            tracking_sigma=config.tracking_sigma,
+            desired_base_height_m=config.desired_base_height_m,
+            air_time_target_s=config.feet_air_time_target_s,
+        )
+        reward, weighted = total_reward(inputs, config.rewards, config.control_dt_s, config.clip_reward_at_zero)
+
+        blown_up = ~(jnp.all(jnp.isfinite(qpos)) & jnp.all(jnp.isfinite(qvel))) | (
+            jnp.max(jnp.abs(qvel)) > config.blow_up_velocity
+        )
+        terminated = (sensors[layout.base_contact_adr] > 0) | blown_up
+        steps = info["steps"] + 1
+        truncated = (steps >= self._episode_steps) & ~terminated
+        done = terminated | truncated
+        reward = jnp.where(blown_up, 0.0, reward)  # a blow-up never reaches the learner
+
+        command = info["command"]
+        if self._resample_steps:
+            resample = steps % self._resample_steps == 0
+            command = jnp.where(resample, self._sample_command(command_key), command)
+
+        metrics = {f"reward/{name}": jnp.where(blown_up, 0.0, value) for name, value in weighted.items()}
+        metrics.update(
+            tracking_lin_vel=jnp.where(blown_up, 0.0, REWARD_TERMS["tracking_lin_vel"](inputs)),
+            tracking_ang_vel=jnp.where(blown_up, 0.0, REWARD_TERMS["tracking_ang_vel"](inputs)),
+            terrain_level=self._level_of(info["terrain_row"]),
+            blown_up=blown_up.astype(jnp.float32),
+        )
+        metrics = {**self._zero_metrics(), **metrics}
+        physics = PhysicsState(qpos, qvel, sensors)
+        safe = jax.tree.map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), physics)
+        obs = self._observe(safe.qpos, safe.qvel, command, action, noise_key)
+        info = {
+            **info,
+            "rng": rng,
+            "command": command,
+            "last_action": action,
+            "air_time_s": air_time * ~touching,
+            "last_foot_contact": foot_contact,
+            "steps": steps,
+            "truncation": truncated.astype(jnp.float32),
+            "command_speed_sum": info["command_speed_sum"] + jnp.linalg.norm(info["command"][:2]),
+        }
+        next_state = State(safe, obs, reward, done.astype(jnp.float32), metrics, info)
+        if not config.auto_reset:
+            return next_state
+        return self._auto_reset(next_state, reset_key)
+
+    # --- pieces ---------------------------------------------------------------------------
+
+    def _zero_metrics(self) -> dict[str, jax.Array]:
+        names = [f"reward/{n}" for n in REWARD_TERMS if getattr(self.config.rewards, n) != 0.0]
+        names += ["tracking_lin_vel", "tracking_ang_vel", "terrain_level", "blown_up"]
+        return {name: jnp.zeros(()) for name in names}
+
+    def _level_of(self, row: jax.Array) -> jax.Array:
+        """Difficulty level 1..12 of a tile row (0 for evaluation parameters)."""
+        levels = jnp.asarray([level or 0 for level in self.terrain.levels], jnp.float32)
+        return levels[row]
+
+    def _sample_command(self, rng: jax.Array) -> jax.Array:
+        c = self.config.commands
+        low = jnp.array([c.vx_mps[0], c.vy_mps[0], c.wz_radps[0]])
+        high = jnp.array([c.vx_mps[1], c.vy_mps[1], c.wz_radps[1]])
+        return jax.random.uniform(rng, (3,), minval=low, maxval=high)
+
+    def _push(self, rng: jax.Array, steps: jax.Array) -> jax.Array:
+        r = self.config.randomization
+        if not r.enabled or r.push_max_mps <= 0:
+            return jnp.zeros(self.layout.nv)
+        size_key, angle_key = jax.random.split(rng)
+        speed = jax.random.uniform(size_key, (), maxval=r.push_max_mps)
+        angle = jax.random.uniform(angle_key, (), maxval=2 * jnp.pi)
+        due = (steps > 0) & (steps % self._push_steps == 0)
+        push = jnp.zeros(self.layout.nv).at[0:2].set(speed * jnp.array([jnp.cos(angle), jnp.sin(angle)]))
+        return jnp.where(due, push, 0.0)
+
+    def _observe(self, qpos, qvel, command, last_action, rng) -> jax.Array:
+        quat = qpos[3:7] / jnp.linalg.norm(qpos[3:7])
+        scan = height_scan(self._field, qpos[:3], kinematics.yaw(quat), self._scan_offsets)
+        values = {
+            "command": command,
+            "joint_pos": qpos[self.layout.joint_qpos_adr] - self._default,
+            "joint_vel": qvel[self.layout.joint_qvel_adr],
+            "last_action": last_action,
+            "gravity": kinematics.projected_gravity(quat),
+            "base_lin_vel": kinematics.rotate_to_body(quat, qvel[0:3]),
+            "base_ang_vel": qvel[3:6],
+            "heights": jnp.clip(scan - self.config.height_obs_offset_m, -1.0, 1.0),
+        }
+        return assemble(self._parts, values, rng)
+
+    def _start_episode(self, rng, row, col, metrics) -> State:
+        """A fresh episode on tile (row, col): spawn, command and randomised world from rng."""
+        rng, offset_key, yaw_key, command_key, variant_key, noise_key = jax.random.split(rng, 6)
+        origin = self._spawn[row, col]
+        offset = jax.random.uniform(offset_key, (2,), minval=-0.3, maxval=0.3)
+        if self.config.spawn_at_centre:
+            offset = jnp.zeros(2)
+        heading = jax.random.uniform(yaw_key, (), minval=-jnp.pi, maxval=jnp.pi)
+        qpos = self._home_qpos.at[0:2].set(origin[:2] + offset)
+        qpos = qpos.at[2].add(origin[2]).at[3:7].set(kinematics.yaw_quat(heading))
+        qvel = jnp.zeros(self.layout.nv)
+        command = self._sample_command(command_key)
+        variant = jax.random.randint(variant_key, (), 0, self._num_variants)
+        info = {
+            "rng": rng,
+            "command": command,
+            "last_action": jnp.zeros(self.layout.nu),
+            "air_time_s": jnp.zeros(4),
+            "last_foot_contact": jnp.zeros(4, bool),
+            "steps": jnp.zeros((), jnp.int32),
+            "truncation": jnp.zeros(()),
+            "start_xy": qpos[0:2],
+            "terrain_row": jnp.asarray(row, jnp.int32),
+            "terrain_col": jnp.asarray(col, jnp.int32),
+            "variant": variant,
+            "command_speed_sum": jnp.zeros(()),
+        }
+        physics = PhysicsState(qpos, qvel, jnp.zeros(self.layout.nsensordata))
+        obs = self._observe(qpos, qvel, command, info["last_action"], noise_key)
+        return State(physics, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
+
+    def _auto_reset(self, state: State, rng: jax.Array) -> State:
+        """Where the episode ended, start the next one; keep this step's reward, done and metrics."""
+        info = state.info
+        level_key, tile_key, start_key = jax.random.split(rng, 3)
+        rows, cols = self.terrain.shape
+        if self.curriculum:
+            walked = jnp.linalg.norm(state.pipeline_state.qpos[0:2] - info["start_xy"])
+            mean_speed = info["command_speed_sum"] / jnp.maximum(info["steps"], 1)
+            row = next_level(
+                info["terrain_row"],
+                walked,
+                mean_speed * self.config.episode_length_s,
+                self.config.curriculum.promote_fraction_of_tile * self.terrain.geometry.size_m,
+                self.config.curriculum.demote_fraction_of_command,
+                rows,
+                level_key,
+            )
+            col = info["terrain_col"]
+        elif self.config.spawn_at_centre:
+            row, col = jnp.asarray(rows // 2), jnp.asarray(cols // 2)
+        else:
+            row_key, col_key = jax.random.split(tile_key)
+            row = jax.random.randint(row_key, (), 0, rows)
+            col = jax.random.randint(col_key, (), 0, cols)
+        fresh = self._start_episode(start_key, row, col, state.metrics)
+        done = state.done > 0
+        pick = lambda new, old: jnp.where(done, new, old)  # noqa: E731
+        return state.replace(
+            pipeline_state=jax.tree.map(pick, fresh.pipeline_state, state.pipeline_state),
+            obs=pick(fresh.obs, state.obs),
+            info={**jax.tree.map(pick, fresh.info, info), "truncation": info["truncation"]},
+        )

@@ -1,0 +1,79 @@
+"""The observation, declared once as named parts; its vector, noise and size derive from it.
+
+| part | size | content (units before scaling) |
+| --- | --- | --- |
+| command | 3 | commanded vx, vy [m/s], ωz [rad/s] in the base yaw frame |
+| joint_pos | n | joint positions minus the home pose [rad, m for slides] |
+| joint_vel | n | joint velocities [rad/s, m/s] |
+| last_action | n | the previous action, in [−1, 1] |
+| gravity | 3 | unit gravity direction in the base frame |
+| base_lin_vel | 3 | base linear velocity in the base frame [m/s] |
+| base_ang_vel | 3 | base angular velocity in the base frame [rad/s] |
+| heights | 231 | clip(base z − ground − 0.5 m, −1, 1) on the 21 × 11 scan [m] |
+
+With n = 16 joints: 3 + 3·16 + 9 + 231 = 291; with n = 12: 279 (the paper's sizes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from morphbench.env.config import NoiseConfig, TaskConfig
+from morphbench.terrain.scan import ScanGrid
+
+
+@dataclasses.dataclass(frozen=True)
+class ObservationPart:
+    name: str
+    size: int
+    scale: float
+    """Multiplies the (noisy) value."""
+    noise: float
+    """Uniform noise amplitude in the part's units, before scaling (0: noise-free)."""
+
+
+def observation_parts(num_joints: int, config: TaskConfig) -> tuple[ObservationPart, ...]:
+    scales = dict(config.observation_scales)
+    noise: NoiseConfig = config.noise
+    sizes_and_noise = (
+        ("command", 3, 0.0),
+        ("joint_pos", num_joints, noise.joint_pos_rad),
+        ("joint_vel", num_joints, noise.joint_vel_radps),
+        ("last_action", num_joints, 0.0),
+        ("gravity", 3, noise.gravity),
+        ("base_lin_vel", 3, noise.lin_vel_mps),
+        ("base_ang_vel", 3, noise.ang_vel_radps),
+        ("heights", ScanGrid().size, noise.height_m),
+    )
+    return tuple(
+        ObservationPart(name, size, scales[name], amplitude if noise.enabled else 0.0)
+        for name, size, amplitude in sizes_and_noise
+    )
+
+
+def observation_size(parts: tuple[ObservationPart, ...]) -> int:
+    return sum(part.size for part in parts)
+
+
+def part_slices(parts: tuple[ObservationPart, ...]) -> dict[str, slice]:
+    """Where each part sits in the vector (for analysis and tests, never for the task logic)."""
+    slices, start = {}, 0
+    for part in parts:
+        slices[part.name] = slice(start, start + part.size)
+        start += part.size
+    return slices
+
+
+def assemble(parts: tuple[ObservationPart, ...], values: dict[str, jax.Array], rng: jax.Array) -> jax.Array:
+    """Concatenate the parts in declared order, each with its noise and scale."""
+    keys = jax.random.split(rng, len(parts))
+    pieces = []
+    for part, key in zip(parts, keys):
+        value = jnp.reshape(values[part.name], (part.size,))
+        if part.noise > 0:
+            value = value + part.noise * jax.random.uniform(key, (part.size,), minval=-1.0, maxval=1.0)
+        pieces.append(part.scale * value)
+    return jnp.concatenate(pieces)

@@ -1,0 +1,172 @@
+"""Two physics engines behind one small interface.
+
+A backend advances a batch of robots by one control step (several physics substeps) at fixed
+joint targets:
+
+    step(qpos [nq], qvel [nv], ctrl [nu], variant []) -> (qpos, qvel, sensordata)
+
+written for one robot and vmapped by the caller, exactly like any JAX function. `variant` picks
+the robot's (friction, base mass) from a fixed `VariantPool`, so both engines simulate the same
+randomised worlds. Sensor values are those MuJoCo computed at the start of the last substep
+(mj_step's convention on both engines); actuator forces are the ones applied during it.
+
+- `MjxBackend`: MuJoCo XLA, all in the JAX graph; the choice on a GPU.
+- `MujocoBackend`: MuJoCo's C engine; a vmapped call arrives as one `jax.pure_callback` with the
+  whole batch, which `mujoco.rollout` steps in parallel threads. The choice on a CPU.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import os
+import threading
+from typing import Protocol
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from mujoco import mjx, rollout
+
+from morphbench.errors import MorphbenchError
+
+BACKENDS = ("auto", "mjx", "mujoco")
+
+
+@dataclasses.dataclass(frozen=True)
+class VariantPool:
+    """A fixed set of randomised worlds: ground friction and base mass for each variant."""
+
+    friction: np.ndarray  # [P]
+    base_mass_kg: np.ndarray  # [P]
+
+    @classmethod
+    def sample(cls, model: mujoco.MjModel, base_body: int, count: int,
+               friction: tuple[float, float], mass_delta_kg: tuple[float, float], seed: int) -> "VariantPool":
+        rng = np.random.default_rng(seed)
+        return cls(
+            friction=rng.uniform(*friction, count),
+            base_mass_kg=model.body_mass[base_body] + rng.uniform(*mass_delta_kg, count),
+        )
+
+    @classmethod
+    def nominal(cls, model: mujoco.MjModel, base_body: int, terrain_geom: int) -> "VariantPool":
+        return cls(
+            friction=np.array([model.geom_friction[terrain_geom, 0]]),
+            base_mass_kg=np.array([model.body_mass[base_body]]),
+        )
+
+    def __len__(self) -> int:
+        return len(self.friction)
+
+    def apply(self, model: mujoco.MjModel, index: int, base_body: int, terrain_geom: int) -> mujoco.MjModel:
+        variant = copy.copy(model)
+        variant.geom_friction[terrain_geom, 0] = self.friction[index]
+        variant.body_mass[base_body] = self.base_mass_kg[index]
+        return variant
+
+
+class PhysicsBackend(Protocol):
+    name: str
+    substeps: int
+
+    def step(self, qpos: jax.Array, qvel: jax.Array, ctrl: jax.Array, variant: jax.Array):
+        ...
+
+
+def resolve_backend(backend: str) -> str:
+    """'auto' means MJX when JAX sees a GPU, MuJoCo C otherwise."""
+    if backend not in BACKENDS:
+        raise MorphbenchError(f"Unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}.")
+    if backend == "auto":
+        return "mjx" if any(d.platform == "gpu" for d in jax.devices()) else "mujoco"
+    return backend
+
+
+class MjxBackend:
+    name = "mjx"
+
+    def __init__(self, model: mujoco.MjModel, pool: VariantPool, substeps: int,
+                 base_body: int, terrain_geom: int):
+        self.substeps = substeps
+        self._model = mjx.put_model(model)
+        self._data = mjx.make_data(self._model)
+        friction = np.repeat(np.asarray(model.geom_friction)[None], len(pool), axis=0)
+        friction[:, terrain_geom, 0] = pool.friction
+        mass = np.repeat(np.asarray(model.body_mass)[None], len(pool), axis=0)
+        mass[:, base_body] = pool.base_mass_kg
+        self._friction = jnp.asarray(friction, jnp.float32)
+        self._mass = jnp.asarray(mass, jnp.float32)
+
+    def step(self, qpos, qvel, ctrl, variant):
+        # Only the two randomised fields become per-robot under vmap; the height field stays shared.
+        model = self._model.tree_replace(
+            {"geom_friction": self._friction[variant], "body_mass": self._mass[variant]}
+        )
+        data = self._data.replace(qpos=qpos, qvel=qvel, ctrl=ctrl)
+        data = jax.lax.fori_loop(0, self.substeps, lambda _, d: mjx.step(model, d), data)
+        return data.qpos, data.qvel, data.sensordata
+
+
+class MujocoBackend:
+    name = "mujoco"
+
+    def __init__(self, model: mujoco.MjModel, pool: VariantPool, substeps: int,
+                 base_body: int, terrain_geom: int, threads: int | None = None):
+        self.substeps = substeps
+        self.threads = threads or os.cpu_count() or 1
+        self._model = model
+        self._variants = [pool.apply(model, i, base_body, terrain_geom) for i in range(len(pool))]
+        self._datas = [mujoco.MjData(model) for _ in range(self.threads)]
+        self._runner = rollout.Rollout(nthread=self.threads)
+        self._lock = threading.Lock()  # one rollout at a time: the MjData scratch is shared
+        self._state_size = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        # mjSTATE_FULLPHYSICS starts with time, then qpos, then qvel (MuJoCo's state order).
+        self._qpos = slice(1, 1 + model.nq)
+        self._qvel = slice(1 + model.nq, 1 + model.nq + model.nv)
+
+    def step(self, qpos, qvel, ctrl, variant):
+        shapes = (
+            jax.ShapeDtypeStruct(qpos.shape, jnp.float32),
+            jax.ShapeDtypeStruct(qvel.shape, jnp.float32),
+            jax.ShapeDtypeStruct(qpos.shape[:-1] + (self._model.nsensordata,), jnp.float32),
+        )
+        # broadcast_all: under vmap the callback sees the whole batch at once, so one call of
+        # mujoco.rollout steps every robot in parallel threads.
+        return jax.pure_callback(self._step_batch, shapes, qpos, qvel, ctrl, variant,
+                                 vmap_method="broadcast_all")
+
+    def _step_batch(self, qpos, qvel, ctrl, variant):
+        batch_shape = np.shape(qpos)[:-1]
+        qpos = np.asarray(qpos, np.float64).reshape(-1, self._model.nq)
+        qvel = np.asarray(qvel, np.float64).reshape(-1, self._model.nv)
+        ctrl = np.asarray(ctrl, np.float64).reshape(-1, self._model.nu)
+        variant = np.broadcast_to(np.asarray(variant), batch_shape).reshape(-1)
+        count = qpos.shape[0]
+        state = np.zeros((count, self._state_size))
+        state[:, self._qpos], state[:, self._qvel] = qpos, qvel
+        controls = np.repeat(ctrl[:, None, :], self.substeps, axis=1)
+        models = [self._variants[i] for i in variant]
+        states = np.empty((count, self.substeps, self._state_size))
+        sensors = np.empty((count, self.substeps, self._model.nsensordata))
+        with self._lock:
+            self._runner.rollout(models, self._datas, state, controls, nstep=self.substeps,
+                                 skip_checks=True, state=states, sensordata=sensors)
+        last = states[:, -1]
+        return (
+            last[:, self._qpos].reshape(batch_shape + (self._model.nq,)).astype(np.float32),
+            last[:, self._qvel].reshape(batch_shape + (self._model.nv,)).astype(np.float32),
+            sensors[:, -1].reshape(batch_shape + (self._model.nsensordata,)).astype(np.float32),
+        )
+
+    def close(self) -> None:
+        self._runner.close()
+
+
+def make_backend(name: str, model: mujoco.MjModel, pool: VariantPool, substeps: int,
+                 base_body: int, terrain_geom: int, threads: int | None = None) -> PhysicsBackend:
+    name = resolve_backend(name)
+    if name == "mjx":
+        return MjxBackend(model, pool, substeps, base_body, terrain_geom)
+    return MujocoBackend(model, pool, substeps, base_body, terrain_geom, threads)
