@@ -154,16 +154,17 @@ class TaskConfig:
         return substeps
 
 
-def apply_overrides(config: Any, overrides: dict[str, Any]) -> Any:
+def apply_overrides(config: Any, overrides: dict[str, Any], _prefix: str = "") -> Any:
     """Return a copy of a frozen config with `name` or `section.name` fields replaced."""
     for key, value in overrides.items():
         head, _, rest = key.partition(".")
         fields = {f.name for f in dataclasses.fields(config)}
         if head not in fields:
             raise MorphbenchError(
-                f"Unknown setting {key!r} for {type(config).__name__}; known: {', '.join(sorted(fields))}."
+                f"Unknown setting {_prefix + key!r} for {type(config).__name__}; "
+                f"known: {', '.join(sorted(fields))}."
             )
         if rest:
-            value = apply_overrides(getattr(config, head), {rest: value})
+            value = apply_overrides(getattr(config, head), {rest: value}, f"{_prefix}{head}.")
         config = dataclasses.replace(config, **{head: value})
     return config

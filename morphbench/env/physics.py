@@ -32,6 +32,7 @@ from mujoco import mjx, rollout
 from morphbench.errors import MorphbenchError
 
 BACKENDS = ("auto", "mjx", "mujoco")
+_START_TIME_S = 1.0  # any positive time: MuJoCo C's silent reset on a blow-up sets it back to 0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,6 +147,7 @@ class MujocoBackend:
         count = qpos.shape[0]
         state = np.zeros((count, self._state_size))
         state[:, self._qpos], state[:, self._qvel] = qpos, qvel
+        state[:, 0] = _START_TIME_S
         controls = np.repeat(ctrl[:, None, :], self.substeps, axis=1)
         models = [self._variants[i] for i in variant]
         states = np.empty((count, self.substeps, self._state_size))
@@ -154,6 +156,10 @@ class MujocoBackend:
             self._runner.rollout(models, self._datas, state, controls, nstep=self.substeps,
                                  skip_checks=True, state=states, sensordata=sensors)
         last = states[:, -1]
+        # On a blow-up MuJoCo C quietly resets the data (time back to 0, qpos to qpos0); report it
+        # as the NaN it was, as MJX does, so the task ends that episode.
+        reset_inside = last[:, 0] < _START_TIME_S
+        last[reset_inside, self._qvel] = np.nan
         return (
             last[:, self._qpos].reshape(batch_shape + (self._model.nq,)).astype(np.float32),
             last[:, self._qvel].reshape(batch_shape + (self._model.nv,)).astype(np.float32),

@@ -1,0 +1,202 @@
+"""The locomotion task on both engines: sizes, standing, agreement, termination, curriculum,
+randomisation and determinism. MJX compiles for about a minute on a CPU, so it is built once."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from brax.envs.wrappers.training import VmapWrapper
+
+import morphbench
+from morphbench.env import wrap_for_training
+from morphbench.env.observation import part_slices
+from morphbench.errors import MorphbenchError
+
+QUIET = {"noise.enabled": False, "randomization.enabled": False, "auto_reset": False}
+# jit compiles once per batch size, so every test of an env uses the same number of robots.
+FLAT_ROBOTS, CURRICULUM_ROBOTS = 2, 8
+
+
+@dataclasses.dataclass
+class Runner:
+    """An env with its jitted, vmapped reset and step (compiled once per env)."""
+
+    env: morphbench.env.LocomotionEnv
+
+    def __post_init__(self):
+        self.reset = jax.jit(jax.vmap(self.env.reset))
+        self.step = jax.jit(jax.vmap(self.env.step))
+
+    def start(self, num_envs: int, seed: int = 0):
+        return self.reset(jax.random.split(jax.random.PRNGKey(seed), num_envs))
+
+    def hold(self, state, steps: int, action=0.0):
+        trajectory = []
+        for i in range(steps):
+            value = action(i) if callable(action) else action
+            state = self.step(state, jnp.full((state.obs.shape[0], self.env.action_size), value))
+            trajectory.append(state)
+        return state, trajectory
+
+
+@pytest.fixture(scope="module")
+def flat_mujoco():
+    return {stroke: Runner(morphbench.make_env(stroke, "flat", "mujoco", **QUIET)) for stroke in (0.0, 0.15)}
+
+
+@pytest.fixture(scope="module")
+def flat_mjx():
+    return Runner(morphbench.make_env(0.15, "flat", "mjx", **QUIET))
+
+
+@pytest.fixture(scope="module")
+def curriculum_env():
+    return Runner(morphbench.make_env(0.15, "curriculum", "mujoco", seed=3))
+
+
+def test_observation_and_action_sizes_match_the_paper(flat_mujoco):
+    assert (flat_mujoco[0.15].env.observation_size, flat_mujoco[0.15].env.action_size) == (291, 16)
+    assert (flat_mujoco[0.0].env.observation_size, flat_mujoco[0.0].env.action_size) == (279, 12)
+    state = flat_mujoco[0.15].start(FLAT_ROBOTS)
+    assert state.obs.shape == (FLAT_ROBOTS, 291)
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_default_pose_stands_for_five_seconds_on_mujoco(flat_mujoco, stroke):
+    runner = flat_mujoco[stroke]
+    state, trajectory = runner.hold(runner.start(FLAT_ROBOTS), runner.env.config.steps(5.0))
+    heights = np.array([s.pipeline_state.qpos[:, 2] for s in trajectory])
+    assert heights.min() > 0.40
+    assert not any(bool(s.done.any()) for s in trajectory)
+    gravity = state.obs[:, part_slices(runner.env._parts)["gravity"]]
+    np.testing.assert_allclose(gravity, [[0.0, 0.0, -1.0]] * FLAT_ROBOTS, atol=0.05)  # still level
+
+
+def test_default_pose_stands_for_five_seconds_on_mjx_and_agrees_with_mujoco(flat_mjx, flat_mujoco):
+    steps = flat_mjx.env.config.steps(5.0)
+    wiggle = lambda i: 0.2 * np.sin(0.1 * i)  # noqa: E731  (exercise the actuators, not only gravity)
+    _, mjx_traj = flat_mjx.hold(flat_mjx.start(FLAT_ROBOTS), steps, wiggle)
+    _, c_traj = flat_mujoco[0.15].hold(flat_mujoco[0.15].start(FLAT_ROBOTS), steps, wiggle)
+    mjx_qpos = np.array([s.pipeline_state.qpos for s in mjx_traj])
+    c_qpos = np.array([s.pipeline_state.qpos for s in c_traj])
+    assert mjx_qpos[:, :, 2].min() > 0.38
+    assert not any(bool(s.done.any()) for s in mjx_traj)
+    # Over the first second the engines agree to 2 mm in base height and 0.01 rad in every joint.
+    # They are not bit-equal: MJX runs float32 and its own Newton solver, the C engine float64,
+    # so contact forces differ in the last digits and the gaps grow slowly (0.9 mm, 8 mrad at 5 s).
+    first_second = flat_mjx.env.config.steps(1.0)
+    gap = np.abs(mjx_qpos[:first_second] - c_qpos[:first_second])
+    assert gap[:, :, 2].max() < 0.002
+    assert gap[:, :, 7:].max() < 0.01
+    assert np.abs(mjx_qpos - c_qpos)[:, :, 2].max() < 0.005
+
+
+def test_base_contact_terminates(flat_mujoco):
+    runner = flat_mujoco[0.15]
+    state = runner.start(FLAT_ROBOTS)
+    qpos = state.pipeline_state.qpos.at[0, 2].set(0.05)  # robot 0's base box sits in the ground
+    state = state.replace(pipeline_state=state.pipeline_state._replace(qpos=qpos))
+    state = runner.step(state, jnp.zeros((FLAT_ROBOTS, runner.env.action_size)))
+    assert state.done.tolist() == [1.0, 0.0]
+    assert float(state.info["truncation"][0]) == 0.0  # a termination, not a time-out
+
+
+def test_time_limit_truncates(flat_mujoco):
+    runner = flat_mujoco[0.0]
+    state = runner.start(FLAT_ROBOTS)
+    last = runner.env.config.steps(runner.env.config.episode_length_s) - 1
+    state = state.replace(info={**state.info, "steps": jnp.array([last, 0], jnp.int32)})
+    state = runner.step(state, jnp.zeros((FLAT_ROBOTS, runner.env.action_size)))
+    assert state.done.tolist() == [1.0, 0.0] and state.info["truncation"].tolist() == [1.0, 0.0]
+
+
+def test_a_physics_blow_up_ends_the_episode_and_never_reaches_the_learner(curriculum_env):
+    state = curriculum_env.start(CURRICULUM_ROBOTS)
+    qvel = state.pipeline_state.qvel.at[0, 0].set(jnp.nan)
+    state = state.replace(pipeline_state=state.pipeline_state._replace(qvel=qvel))
+    state = curriculum_env.step(state, jnp.zeros((CURRICULUM_ROBOTS, curriculum_env.env.action_size)))
+    assert float(state.done[0]) == 1.0 and float(state.metrics["blown_up"][0]) == 1.0
+    assert float(state.reward[0]) == 0.0
+    assert bool(jnp.all(jnp.isfinite(state.obs))) and bool(jnp.all(jnp.isfinite(state.pipeline_state.qvel)))
+    assert int(state.info["steps"][0]) == 0  # auto-reset started a new episode
+    assert float(state.done[1]) == 0.0  # the other robot is untouched
+
+
+def _end_episode(runner, state, walked_m: float, speed_mps: float):
+    """Force the next step to be the last of an episode that walked walked_m at speed_mps."""
+    env = runner.env
+    last = env.config.steps(env.config.episode_length_s) - 1
+    start_xy = state.pipeline_state.qpos[:, :2] - jnp.array([walked_m, 0.0])
+    info = {**state.info, "steps": jnp.full_like(state.info["steps"], last), "start_xy": start_xy,
+            "command_speed_sum": jnp.full_like(state.info["command_speed_sum"], speed_mps * last)}
+    return runner.step(state.replace(info=info), jnp.zeros((state.obs.shape[0], env.action_size)))
+
+
+def test_curriculum_promotes_far_walkers_and_demotes_short_ones(curriculum_env):
+    state = curriculum_env.start(CURRICULUM_ROBOTS, seed=5)
+    rows = np.asarray(state.info["terrain_row"])
+    assert rows.max() < 5  # new robots start on levels 1..5
+    promoted = _end_episode(curriculum_env, state, walked_m=5.0, speed_mps=0.2)
+    np.testing.assert_array_equal(promoted.info["terrain_row"], rows + 1)
+    np.testing.assert_array_equal(promoted.info["terrain_col"], state.info["terrain_col"])
+    demoted = _end_episode(curriculum_env, state, walked_m=0.5, speed_mps=1.0)  # 0.5 m of 20 m asked
+    np.testing.assert_array_equal(demoted.info["terrain_row"], np.maximum(rows - 1, 0))
+    kept = _end_episode(curriculum_env, state, walked_m=3.0, speed_mps=0.2)  # 3 m of 4 m asked
+    np.testing.assert_array_equal(kept.info["terrain_row"], rows)
+    # ... and each robot is respawned on its new tile's platform.
+    spawn = curriculum_env.env.terrain.spawn_origins_m
+    rows2, cols = np.asarray(promoted.info["terrain_row"]), np.asarray(promoted.info["terrain_col"])
+    np.testing.assert_allclose(promoted.pipeline_state.qpos[:, :2], spawn[rows2, cols, :2], atol=0.31)
+
+
+def test_randomisation_changes_between_episodes_and_acts_on_the_physics(curriculum_env):
+    env = curriculum_env.env
+    state = curriculum_env.start(CURRICULUM_ROBOTS, seed=1)
+    first = np.asarray(state.info["variant"])
+    second = np.asarray(_end_episode(curriculum_env, state, 1.0, 0.0).info["variant"])
+    assert len(set(first)) > 3 and np.mean(first != second) > 0.5
+    pool_friction = [m.geom_friction[env.layout.terrain_geom, 0] for m in env.physics._variants]
+    pool_mass = [m.body_mass[env.layout.base_body] for m in env.physics._variants]
+    assert 0.3 <= min(pool_friction) < max(pool_friction) <= 1.25
+    assert np.ptp(pool_mass) > 5.0 and np.all(np.abs(np.array(pool_mass) - env.layout.base_mass_kg) <= 5.0)
+    # Robot 0 in two worlds: with a heavier base it sinks faster in one control step.
+    light, heavy = int(np.argmin(pool_mass)), int(np.argmax(pool_mass))
+    same_start = jax.tree.map(lambda x: jnp.broadcast_to(x[:1], x.shape), state)
+    variants = jnp.array([light, heavy] * (CURRICULUM_ROBOTS // 2))
+    after = curriculum_env.step(same_start.replace(info={**same_start.info, "variant": variants}),
+                                jnp.zeros((CURRICULUM_ROBOTS, env.action_size)))
+    assert float(after.pipeline_state.qvel[1, 2]) < float(after.pipeline_state.qvel[0, 2])
+
+
+def test_same_seed_same_numbers(curriculum_env):
+    # The same key gives the same trajectory ...
+    runs = [curriculum_env.hold(curriculum_env.start(CURRICULUM_ROBOTS, seed=4), 5, 0.1)[0] for _ in range(2)]
+    np.testing.assert_array_equal(runs[0].obs, runs[1].obs)
+    np.testing.assert_array_equal(runs[0].reward, runs[1].reward)
+    # ... and the same env seed the same randomised worlds (another seed, others).
+    env = curriculum_env.env
+    pools = [morphbench.env.physics.VariantPool.sample(env.physics._model, env.layout.base_body, 32,
+                                                       (0.3, 1.25), (-5.0, 5.0), seed) for seed in (3, 3, 4)]
+    np.testing.assert_array_equal(pools[0].friction, pools[1].friction)
+    np.testing.assert_array_equal([m.geom_friction[env.layout.terrain_geom, 0] for m in env.physics._variants],
+                                  pools[0].friction)
+    assert not np.array_equal(pools[0].friction, pools[2].friction)
+
+
+def test_metrics_report_every_reward_term(curriculum_env):
+    state, _ = curriculum_env.hold(curriculum_env.start(CURRICULUM_ROBOTS), 3)
+    terms = {k for k in state.metrics if k.startswith("reward/")}
+    assert terms == {f"reward/{f.name}" for f in dataclasses.fields(morphbench.env.config.RewardScales)}
+    assert 1.0 <= float(state.metrics["terrain_level"].mean()) <= 5.0
+
+
+def test_training_wrapper_is_vmap_only(curriculum_env):
+    # The env resets itself, so Brax's EpisodeWrapper and AutoResetWrapper must stay out.
+    wrapped = wrap_for_training(curriculum_env.env, episode_length=1000, action_repeat=1)
+    assert isinstance(wrapped, VmapWrapper) and wrapped.env is curriculum_env.env
+    with pytest.raises(MorphbenchError, match="repeats no actions"):
+        wrap_for_training(curriculum_env.env, episode_length=1000, action_repeat=2)
