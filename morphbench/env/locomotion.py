@@ -160,7 +160,7 @@ class LocomotionEnv(Env):
         metrics = {**self._zero_metrics(), **metrics}
         physics = PhysicsState(qpos, qvel, sensors)
         safe = jax.tree.map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), physics)
-        obs = self._observe(safe.qpos, safe.qvel, command, action, noise_key)
+        obs = self._observe(safe.qpos, safe.qvel, command, action, noise_key, jnp.where(jnp.isfinite(scan), scan, 0.0))
         info = {
             **info,
             "rng": rng,
@@ -206,9 +206,11 @@ class LocomotionEnv(Env):
         push = jnp.zeros(self.layout.nv).at[0:2].set(speed * jnp.array([jnp.cos(angle), jnp.sin(angle)]))
         return jnp.where(due, push, 0.0)
 
-    def _observe(self, qpos, qvel, command, last_action, rng) -> jax.Array:
+    def _observe(self, qpos, qvel, command, last_action, rng, scan=None) -> jax.Array:
+        """The observation; `scan` may be passed in when the caller has already taken it."""
         quat = qpos[3:7] / jnp.linalg.norm(qpos[3:7])
-        scan = height_scan(self._field, qpos[:3], kinematics.yaw(quat), self._scan_offsets)
+        if scan is None:
+            scan = height_scan(self._field, qpos[:3], kinematics.yaw(quat), self._scan_offsets)
         values = {
             "command": command,
             "joint_pos": qpos[self.layout.joint_qpos_adr] - self._default,
