@@ -95,6 +95,25 @@ def _command_terrain(args: argparse.Namespace) -> None:
         print(f"wrote        {image_path}")
 
 
+def _command_train(args: argparse.Namespace) -> None:
+    from morphbench.env.physics import BACKENDS
+    from morphbench.train.config import parse_setting, resolve_config
+
+    stroke_m = parse_number(args.stroke, "stroke")
+    Morphology(stroke_m)  # validates before anything heavy starts
+    if args.backend not in BACKENDS:
+        raise MorphbenchError(f"Unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}.")
+    seed = int(parse_number(args.seed, "seed"))
+    config = resolve_config(args.preset, dict(parse_setting(text) for text in args.set))
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise MorphbenchError(f"The run directory {args.out!r} exists and is not a folder.")
+    from morphbench.train.runner import train
+
+    train(stroke_m, config, out, seed=seed, backend=args.backend, resume=args.resume)
+    print(f"done: {out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="morphbench",
@@ -147,6 +166,25 @@ def build_parser() -> argparse.ArgumentParser:
     terrain.add_argument("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)")
     terrain.add_argument("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)")
     terrain.set_defaults(handler=_command_terrain)
+
+    train = commands.add_parser(
+        "train",
+        help="train one Spot variant with the PPO recipe; resumable",
+        description=(
+            "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick "
+            "(sized for a 2-core CPU), smoke (about two minutes, for tests). Writes config.json, "
+            "model/, metrics.csv, tensorboard/ and checkpoints/ into --out."
+        ),
+    )
+    train.add_argument("--stroke", required=True, metavar="M", help=f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}")
+    train.add_argument("--preset", default="quick", choices=("paper", "quick", "smoke"), help="the recipe's size (default quick)")
+    train.add_argument("--seed", default="0", metavar="N", help="seed of networks, envs and randomisation (default 0)")
+    train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
+    train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
+    train.add_argument("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz")
+    train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="change a setting: iterations=20, ppo.num_envs=256, task.noise.enabled=false (repeatable)")
+    train.set_defaults(handler=_command_train)
     return parser
 
 

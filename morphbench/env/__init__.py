@@ -27,7 +27,8 @@ def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
         return evaluation_map(terrain.removeprefix("eval:"), seed=config.terrain_seed), False
     generators.check_kind(terrain)
     generators.check_level(config.terrain_level)
-    return tiling_map(terrain, config.terrain_level, seed=config.terrain_seed), False
+    level = None if terrain == "flat" else config.terrain_level  # flat ground has no difficulty
+    return tiling_map(terrain, level, seed=config.terrain_seed), False
 
 
 def make_env(

@@ -1,0 +1,154 @@
+"""The PPO recipe (the paper's Table I) and the presets that size it for a machine.
+
+One recipe trains every morphology; `recipe_hash` hashes every learning setting, so a sweep can
+prove its variants were trained the same way. Only the observation and action sizes may differ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from typing import Any
+
+from morphbench.env.config import TaskConfig, apply_overrides
+from morphbench.errors import MorphbenchError
+
+
+@dataclasses.dataclass(frozen=True)
+class PPOConfig:
+    """Brax PPO settings. Defaults are the paper's Table I; the rest follow rsl_rl/legged_gym."""
+
+    num_envs: int = 2048
+    """Robots simulated in parallel (Table I: 2048)."""
+    unroll_length: int = 24
+    """Steps per robot per iteration (batch 2048 × 24)."""
+    num_minibatches: int = 4
+    """Minibatch 2048 × 6 = a quarter of the batch."""
+    num_updates_per_batch: int = 5
+    """Learning epochs."""
+    entropy_cost: float = 0.01
+    discounting: float = 0.99
+    gae_lambda: float = 0.95
+    desired_kl: float = 0.01
+    """Target of the adaptive learning rate (rsl_rl's schedule: ×1.5 or ÷1.5 per minibatch)."""
+    learning_rate: float = 1e-3
+    """Initial learning rate (rsl_rl)."""
+    min_learning_rate: float = 1e-5
+    max_learning_rate: float = 1e-2
+    clipping_epsilon: float = 0.2
+    """rsl_rl's clip (the paper is silent)."""
+    value_loss_coefficient: float = 1.0
+    max_grad_norm: float = 1.0
+    policy_hidden_layers: tuple[int, ...] = (512, 256, 128)
+    value_hidden_layers: tuple[int, ...] = (512, 256, 128)
+    activation: str = "elu"
+    normalize_observations: bool = True
+    init_noise_std: float = 1.0
+
+    @property
+    def batch_size(self) -> int:
+        """Brax's batch_size: trajectories per minibatch."""
+        return self.num_envs // self.num_minibatches
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        return self.num_envs * self.unroll_length
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """One training run: the recipe, its length, where it trains, and the task's overrides."""
+
+    preset: str
+    ppo: PPOConfig
+    iterations: int
+    """PPO iterations; env steps = iterations × num_envs × unroll_length."""
+    terrain: str = "curriculum"
+    task_overrides: tuple[tuple[str, Any], ...] = ()
+    """TaskConfig changes, as (dotted name, value) pairs."""
+    checkpoint_every: int = 10
+    """Iterations between checkpoints: a killed run loses at most this much work."""
+
+    @property
+    def num_timesteps(self) -> int:
+        return self.iterations * self.ppo.env_steps_per_iteration
+
+
+PRESETS: dict[str, TrainConfig] = {
+    # Table I on the curriculum, for a GPU: 1500 iterations as in legged_gym (≈ 74 M env steps).
+    "paper": TrainConfig(preset="paper", ppo=PPOConfig(), iterations=1500),
+    # Sized for a 2-core CPU (docs/benchmarks.md): flat ground, smaller networks, 1024 robots.
+    "quick": TrainConfig(
+        preset="quick",
+        ppo=PPOConfig(num_envs=1024, unroll_length=24, policy_hidden_layers=(128, 128),
+                      value_hidden_layers=(256, 256)),
+        iterations=150,
+        terrain="flat",
+        checkpoint_every=10,
+    ),
+    # Every artefact in about two minutes on a CPU: for tests and CI, learns nothing useful.
+    "smoke": TrainConfig(
+        preset="smoke",
+        ppo=PPOConfig(num_envs=32, unroll_length=8, num_minibatches=2, num_updates_per_batch=2,
+                      policy_hidden_layers=(32, 32), value_hidden_layers=(32, 32)),
+        iterations=6,
+        terrain="flat",
+        checkpoint_every=2,
+    ),
+}
+
+
+def resolve_config(preset: str, settings: dict[str, Any] | None = None) -> TrainConfig:
+    """A preset with `--set key=value` changes: `iterations=20`, `ppo.num_envs=256`, `task.noise.enabled=false`."""
+    if preset not in PRESETS:
+        raise MorphbenchError(f"Unknown preset {preset!r}; choose one of {', '.join(PRESETS)}.")
+    config = PRESETS[preset]
+    task = dict(config.task_overrides)
+    plain = {}
+    for key, value in (settings or {}).items():
+        if key.startswith("task."):
+            task[key.removeprefix("task.")] = value
+        else:
+            plain[key] = value
+    config = apply_overrides(config, plain)
+    config = dataclasses.replace(config, task_overrides=tuple(sorted(task.items())))
+    if config.ppo.num_envs % config.ppo.num_minibatches:
+        raise MorphbenchError("ppo.num_envs must be a multiple of ppo.num_minibatches.")
+    if config.iterations < 1 or config.checkpoint_every < 1:
+        raise MorphbenchError("iterations and checkpoint_every must be at least 1.")
+    return config
+
+
+def parse_setting(text: str) -> tuple[str, Any]:
+    """`key=value` from the CLI; the value is read as JSON when it can be (numbers, true, lists)."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key:
+        raise MorphbenchError(f"A setting must look like key=value, got {text!r}.")
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw
+    if isinstance(value, list):
+        value = tuple(value)
+    return key.strip(), value
+
+
+def task_config(config: TrainConfig) -> TaskConfig:
+    return apply_overrides(TaskConfig(), dict(config.task_overrides))
+
+
+def recipe(config: TrainConfig) -> dict[str, Any]:
+    """Every learning setting that must be identical across morphologies: PPO, run length,
+    terrain and the whole resolved task (rewards, noise, randomisation, curriculum), not the body."""
+    return {
+        "ppo": dataclasses.asdict(config.ppo),
+        "iterations": config.iterations,
+        "terrain": config.terrain,
+        "task": dataclasses.asdict(task_config(config)),
+    }
+
+
+def recipe_hash(config: TrainConfig) -> str:
+    text = json.dumps(recipe(config), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -1,0 +1,100 @@
+"""Trained policies: run dir → jitted inference function; export to a NumPy-only .npz."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from brax.training.agents.ppo import networks as ppo_networks
+
+from morphbench.errors import MorphbenchError
+from morphbench.files import write_atomically
+from morphbench.train import checkpoint
+from morphbench.train.config import PPOConfig
+from morphbench.train.ppo import TrainingState, initial_training_state, make_network, make_optimizer
+
+
+def read_run_config(run_dir: str | Path) -> dict:
+    path = Path(run_dir) / "config.json"
+    if not path.is_file():
+        raise MorphbenchError(f"{str(run_dir)!r} is not a training run (no config.json).")
+    return json.loads(path.read_text())
+
+
+def _ppo_config(record: dict) -> PPOConfig:
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in record["train"]["ppo"].items()}
+    return PPOConfig(**values)
+
+
+def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
+    record = read_run_config(run_dir)
+    config = _ppo_config(record)
+    network = make_network(record["observation_size"], record["action_size"], config)
+    template = initial_training_state(network, make_optimizer(config), record["observation_size"], 0)
+    state = checkpoint.load(Path(run_dir) / "checkpoints" / f"{which}.npz", template)
+    return state, record
+
+
+def load_policy(run_dir: str | Path, which: str = "best", deterministic: bool = True) -> Callable:
+    """obs [..., obs_size] → action [..., action_size] in [−1, 1]; deterministic = the distribution's mode."""
+    state, record = load_training_state(run_dir, which)
+    network = make_network(record["observation_size"], record["action_size"], _ppo_config(record))
+    policy = ppo_networks.make_inference_fn(network)(
+        (state.normalizer_params, state.params.policy, state.params.value), deterministic=deterministic
+    )
+    key = jax.random.PRNGKey(0)
+    return jax.jit(lambda obs: policy(obs, key)[0])
+
+
+def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best") -> Path:
+    """The policy and its observation normaliser as a plain .npz for `NumpyPolicy`."""
+    state, record = load_training_state(run_dir, which)
+    layers = state.params.policy["params"]
+    names = sorted(layers, key=lambda n: int(n.split("_")[-1]))
+    arrays = {
+        "obs_mean": np.asarray(state.normalizer_params.mean),
+        "obs_std": np.asarray(state.normalizer_params.std),
+        "normalize": np.asarray(_ppo_config(record).normalize_observations),
+        "activation": np.asarray(_ppo_config(record).activation),
+        "action_size": np.asarray(record["action_size"]),
+    }
+    for index, name in enumerate(names):
+        arrays[f"kernel_{index}"] = np.asarray(layers[name]["kernel"])
+        arrays[f"bias_{index}"] = np.asarray(layers[name]["bias"])
+    out_path = Path(out_path)
+    write_atomically(out_path, lambda tmp: np.savez(tmp, **arrays))
+    return out_path
+
+
+class NumpyPolicy:
+    """The deterministic policy with NumPy alone: normalise, MLP, tanh of the mean."""
+
+    _ACTIVATIONS = {
+        "elu": lambda x: np.where(x > 0, x, np.expm1(np.minimum(x, 0))),
+        "relu": lambda x: np.maximum(x, 0),
+        "tanh": np.tanh,
+        "swish": lambda x: x / (1 + np.exp(-x)),
+    }
+
+    def __init__(self, path: str | Path):
+        with np.load(path, allow_pickle=False) as data:
+            self.mean, self.std = data["obs_mean"], data["obs_std"]
+            self.normalize = bool(data["normalize"])
+            self.activation = self._ACTIVATIONS[str(data["activation"])]
+            self.action_size = int(data["action_size"])
+            count = sum(1 for k in data.files if k.startswith("kernel_"))
+            self.layers = [(data[f"kernel_{i}"], data[f"bias_{i}"]) for i in range(count)]
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        x = np.asarray(obs, np.float32)
+        if self.normalize:
+            x = (x - self.mean) / self.std
+        for i, (kernel, bias) in enumerate(self.layers):
+            x = x @ kernel + bias
+            if i < len(self.layers) - 1:
+                x = self.activation(x)
+        return np.tanh(x[..., : self.action_size])

@@ -1,0 +1,182 @@
+"""Brax's PPO, driven one iteration at a time so that runs can checkpoint and resume exactly.
+
+`brax.training.agents.ppo.train` owns its loop: it restores only network weights (not the
+optimiser state, not the step count) and reports at evaluation points only. morphbench keeps
+Brax's pieces — networks, loss (GAE, clipping, entropy), running observation statistics and the
+adaptive-KL learning rate — and writes the outer loop: `Learner.iteration` is Brax's
+`training_step` (one unroll of every env, then epochs × minibatches of SGD).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any, NamedTuple
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+import optax
+from brax.training import gradients
+from brax.training.acme import running_statistics, specs
+from brax.training.agents.ppo import losses as ppo_losses
+from brax.training.agents.ppo import networks as ppo_networks
+from brax.training.agents.ppo import optimizer as ppo_optimizer
+from brax.training.types import Transition
+
+from morphbench.train.config import PPOConfig
+
+ACTIVATIONS = {"elu": nn.elu, "swish": nn.swish, "relu": nn.relu, "tanh": nn.tanh}
+
+
+class TrainingState(NamedTuple):
+    """Everything a resumed run needs: optimiser state (with its adaptive learning rate),
+    network weights, observation statistics, step count and the random key."""
+
+    optimizer_state: Any
+    params: ppo_losses.PPONetworkParams
+    normalizer_params: running_statistics.RunningStatisticsState
+    env_steps: jax.Array
+    iteration: jax.Array
+    key: jax.Array
+
+
+def make_network(observation_size: int, action_size: int, config: PPOConfig) -> ppo_networks.PPONetworks:
+    normalize = running_statistics.normalize if config.normalize_observations else (lambda x, y: x)
+    return ppo_networks.make_ppo_networks(
+        observation_size,
+        action_size,
+        preprocess_observations_fn=normalize,
+        policy_hidden_layer_sizes=config.policy_hidden_layers,
+        value_hidden_layer_sizes=config.value_hidden_layers,
+        activation=ACTIVATIONS[config.activation],
+        init_noise_std=config.init_noise_std,
+    )
+
+
+def make_optimizer(config: PPOConfig) -> optax.GradientTransformation:
+    # inject_hyperparams keeps the learning rate in the optimiser state, where the adaptive-KL
+    # schedule changes it, so a checkpoint carries it too.
+    return optax.chain(
+        optax.clip_by_global_norm(config.max_grad_norm),
+        optax.inject_hyperparams(optax.adam)(learning_rate=config.learning_rate),
+    )
+
+
+def initial_training_state(network, optimizer, observation_size: int, seed: int) -> TrainingState:
+    key = jax.random.PRNGKey(seed)
+    key, policy_key, value_key = jax.random.split(key, 3)
+    params = ppo_losses.PPONetworkParams(
+        policy=network.policy_network.init(policy_key),
+        value=network.value_network.init(value_key),
+    )
+    normalizer = running_statistics.init_state(specs.Array((observation_size,), jnp.float32))
+    return TrainingState(optimizer.init(params), params, normalizer,
+                         jnp.zeros((), jnp.float32), jnp.zeros((), jnp.int32), key)
+
+
+def policy_params(state: TrainingState):
+    """What Brax's inference function takes: (normaliser, policy, value)."""
+    return (state.normalizer_params, state.params.policy, state.params.value)
+
+
+class Learner:
+    """PPO on a batched env (`wrap_for_training(env)`)."""
+
+    def __init__(self, env, config: PPOConfig):
+        self.env, self.config = env, config
+        self.network = make_network(env.observation_size, env.action_size, config)
+        self.make_policy = ppo_networks.make_inference_fn(self.network)
+        self.optimizer = make_optimizer(config)
+        loss = functools.partial(
+            ppo_losses.compute_ppo_loss,
+            ppo_network=self.network,
+            entropy_cost=config.entropy_cost,
+            discounting=config.discounting,
+            gae_lambda=config.gae_lambda,
+            clipping_epsilon=config.clipping_epsilon,
+            normalize_advantage=True,
+            vf_coefficient=config.value_loss_coefficient,
+        )
+        self._loss_and_grad = gradients.loss_and_pgrad(loss, pmap_axis_name=None, has_aux=True)
+        self.iteration = jax.jit(self._iteration)
+        reset = jax.jit(env.reset)
+        self.reset_envs = lambda key: (reset(jax.random.split(key, config.num_envs)), jnp.zeros(config.num_envs))
+
+    def init(self, seed: int) -> TrainingState:
+        return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed)
+
+    def policy_params(self, state: TrainingState):
+        return policy_params(state)
+
+    def _unroll(self, env_state, policy, key):
+        """unroll_length steps of every env; also the returns of episodes that ended."""
+
+        def step(carry, step_key):
+            state, episode_return = carry
+            action, extras = policy(state.obs, step_key)
+            next_state = self.env.step(state, action)
+            episode_return = episode_return + next_state.reward
+            transition = Transition(
+                observation=state.obs,
+                action=action,
+                reward=next_state.reward,
+                discount=1.0 - next_state.done,
+                next_observation=next_state.obs,
+                extras={"policy_extras": extras, "state_extras": {"truncation": next_state.info["truncation"]}},
+            )
+            ended = next_state.done
+            logged = {"metrics": next_state.metrics, "ended": ended, "ended_return": episode_return * ended,
+                      "ended_length": (state.info["steps"] + 1) * ended}
+            return (next_state, episode_return * (1.0 - ended)), (transition, logged)
+
+        keys = jax.random.split(key, self.config.unroll_length)
+        (env_state, returns), (data, logged) = jax.lax.scan(step, (env_state[0], env_state[1]), keys)
+        return (env_state, returns), data, logged
+
+    def _iteration(self, state: TrainingState, env_state):
+        config = self.config
+        key, unroll_key, sgd_key = jax.random.split(state.key, 3)
+        policy = self.make_policy(self.policy_params(state))
+        env_state, data, logged = self._unroll(env_state, policy, unroll_key)
+        # [time, env] → [env, time]: each env's unroll is one trajectory for GAE.
+        data = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), data)
+
+        def minibatch(carry, batch):
+            optimizer_state, params, key = carry
+            key, loss_key = jax.random.split(key)
+            (_, metrics), grads = self._loss_and_grad(params, state.normalizer_params, batch, loss_key)
+            optimizer_state, lr = ppo_optimizer.adaptive_kl_learning_rate(
+                optimizer_state, metrics["kl_mean"], config.desired_kl,
+                min_learning_rate=config.min_learning_rate, max_learning_rate=config.max_learning_rate,
+            )
+            updates, optimizer_state = self.optimizer.update(grads, optimizer_state)
+            params = optax.apply_updates(params, updates)
+            return (optimizer_state, params, key), {**metrics, "learning_rate": lr}
+
+        def epoch(carry, _):
+            optimizer_state, params, key = carry
+            key, permute_key = jax.random.split(key)
+            shuffled = jax.tree.map(
+                lambda x: jnp.reshape(jax.random.permutation(permute_key, x),
+                                      (config.num_minibatches, -1) + x.shape[1:]),
+                data,
+            )
+            return jax.lax.scan(minibatch, (optimizer_state, params, key), shuffled)
+
+        (optimizer_state, params, _), losses = jax.lax.scan(
+            epoch, (state.optimizer_state, state.params, sgd_key), None, length=config.num_updates_per_batch
+        )
+        # As Brax does with adaptive KL: update the statistics after SGD, so the KL was measured
+        # against the distribution that collected the data.
+        normalizer = running_statistics.update(state.normalizer_params, data.observation)
+        new_state = TrainingState(optimizer_state, params, normalizer,
+                                  state.env_steps + config.env_steps_per_iteration, state.iteration + 1, key)
+        ended = jnp.sum(logged["ended"])
+        summary = {
+            "episodes_ended": ended,
+            "episode_reward": jnp.sum(logged["ended_return"]) / jnp.maximum(ended, 1.0),
+            "episode_length": jnp.sum(logged["ended_length"]) / jnp.maximum(ended, 1.0),
+            **{name: jnp.mean(value) for name, value in logged["metrics"].items()},
+            **{f"loss/{name}": jnp.mean(value) for name, value in losses.items()},
+        }
+        return new_state, env_state, summary

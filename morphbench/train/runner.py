@@ -1,0 +1,178 @@
+"""`morphbench train`: one training run in one run directory, resumable.
+
+    RUN_DIR/config.json          resolved config, recipe hash, provenance
+    RUN_DIR/model/               the URDF and MJCF trained on
+    RUN_DIR/metrics.csv          one row per iteration
+    RUN_DIR/tensorboard/         the same numbers as TensorBoard events
+    RUN_DIR/checkpoints/         latest.npz and best.npz (the whole training state, no pickle)
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import jax
+import numpy as np
+
+from morphbench.env import make_env, wrap_for_training
+from morphbench.errors import MorphbenchError
+from morphbench.files import write_text_atomically
+from morphbench.model import write_model
+from morphbench.morphology import Morphology
+from morphbench.train import checkpoint, provenance
+from morphbench.train.config import TrainConfig, recipe, recipe_hash
+from morphbench.train.ppo import Learner
+
+LATEST, BEST = "latest.npz", "best.npz"
+FIRST_COLUMNS = ("iteration", "env_steps", "wall_s", "episode_reward", "episode_length", "tracking_lin_vel",
+                 "tracking_ang_vel", "terrain_level", "env_steps_per_s")
+
+
+def config_record(stroke_m: float, config: TrainConfig, seed: int, backend: str, env) -> dict[str, Any]:
+    return {
+        "stroke_m": stroke_m,
+        "seed": seed,
+        "preset": config.preset,
+        "train": dataclasses.asdict(config),
+        "recipe": recipe(config),
+        "recipe_hash": recipe_hash(config),
+        "backend": backend,
+        "observation_size": env.observation_size,
+        "action_size": env.action_size,
+        "total_mass_kg": env.layout.total_mass_kg,
+        "env_steps_per_iteration": config.ppo.env_steps_per_iteration,
+        "num_timesteps": config.num_timesteps,
+        "code": provenance.code_version(),
+        "libraries": provenance.library_versions(),
+        "device": provenance.device(),
+    }
+
+
+def _read_rows(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+class MetricsLog:
+    """metrics.csv (one row per iteration, flushed at once) and TensorBoard events."""
+
+    def __init__(self, run_dir: Path, keep_through_iteration: int):
+        self.path = run_dir / "metrics.csv"
+        rows = [r for r in _read_rows(self.path) if int(r["iteration"]) <= keep_through_iteration]
+        self.columns: list[str] | None = list(rows[0].keys()) if rows else None
+        self.wall_s = float(rows[-1]["wall_s"]) if rows else 0.0
+        self.best_reward = max((float(r["episode_reward"]) for r in rows if r["episode_reward"] != "nan"),
+                               default=-math.inf)
+        # Rows after the checkpoint we resume from are dropped, so no iteration appears twice.
+        if self.columns:
+            with self.path.open("w", newline="") as handle:
+                writer = csv.DictWriter(handle, self.columns)
+                writer.writeheader()
+                writer.writerows(rows)
+        elif self.path.exists():
+            self.path.unlink()
+        from tensorboardX import SummaryWriter
+
+        self.tensorboard = SummaryWriter(str(run_dir / "tensorboard"), purge_step=keep_through_iteration + 1)
+
+    def append(self, row: dict[str, float]) -> None:
+        if self.columns is None:
+            self.columns = list(FIRST_COLUMNS) + sorted(k for k in row if k not in FIRST_COLUMNS)
+            with self.path.open("w", newline="") as handle:
+                csv.DictWriter(handle, self.columns).writeheader()
+        with self.path.open("a", newline="") as handle:
+            csv.DictWriter(handle, self.columns, extrasaction="ignore").writerow(row)
+            handle.flush()
+        for name, value in row.items():
+            if name != "iteration" and math.isfinite(value):
+                self.tensorboard.add_scalar(name, value, int(row["iteration"]))
+        self.tensorboard.flush()
+
+
+def _format_duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    minutes, secs = divmod(int(seconds), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours}h{minutes:02d}m" if hours else f"{minutes}m{secs:02d}s"
+
+
+def train(
+    stroke_m: float,
+    config: TrainConfig,
+    run_dir: str | Path,
+    seed: int = 0,
+    backend: str = "auto",
+    resume: bool = False,
+    print_fn: Callable[[str], None] = print,
+) -> Path:
+    """Train one morphology; returns the run directory. Resumes from checkpoints/latest.npz."""
+    run_dir = Path(run_dir)
+    checkpoints = run_dir / "checkpoints"
+    if (checkpoints / LATEST).exists() and not resume:
+        raise MorphbenchError(f"{str(run_dir)!r} already holds a run; pass --resume to continue it.")
+    morphology = Morphology(stroke_m)
+    env = make_env(stroke_m, config.terrain, backend, seed, morphology=morphology, **dict(config.task_overrides))
+    record = config_record(stroke_m, config, seed, env.backend, env)
+    config_path = run_dir / "config.json"
+    if resume and config_path.exists():
+        previous = json.loads(config_path.read_text())
+        if (previous["recipe_hash"], previous["stroke_m"], previous["seed"]) != (
+            record["recipe_hash"], stroke_m, seed):
+            raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, stroke or seed.")
+    checkpoints.mkdir(parents=True, exist_ok=True)
+    write_model(morphology, run_dir / "model")
+    write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
+
+    learner = Learner(wrap_for_training(env), config.ppo)
+    state = learner.init(seed)
+    if resume and (checkpoints / LATEST).exists():
+        state = checkpoint.load(checkpoints / LATEST, state)
+        print_fn(f"resuming from iteration {int(state.iteration)} ({int(state.env_steps):,} env steps)")
+    elif resume:
+        print_fn("nothing to resume: starting a new run")
+    start_iteration = int(state.iteration)
+    log = MetricsLog(run_dir, keep_through_iteration=start_iteration)
+    print_fn(f"training stroke {stroke_m:g} m, preset {config.preset}, recipe {record['recipe_hash']}, "
+             f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
+             f"env steps")
+    print_fn(json.dumps(record["train"], default=str))
+
+    env_key = jax.random.fold_in(state.key, start_iteration)
+    env_state = learner.reset_envs(env_key)
+    session_start, session_steps = time.perf_counter(), 0
+    for iteration in range(start_iteration + 1, config.iterations + 1):
+        tick = time.perf_counter()
+        state, env_state, summary = learner.iteration(state, env_state)
+        summary = {k: float(v) for k, v in jax.device_get(summary).items()}
+        elapsed = time.perf_counter() - tick
+        log.wall_s += elapsed
+        session_steps += config.ppo.env_steps_per_iteration
+        rate = config.ppo.env_steps_per_iteration / elapsed
+        if summary["episodes_ended"] == 0:
+            summary["episode_reward"] = summary["episode_length"] = float("nan")
+        row = {"iteration": iteration, "env_steps": int(state.env_steps), "wall_s": round(log.wall_s, 3),
+               "env_steps_per_s": round(rate, 1), **summary}
+        log.append(row)
+        if iteration % config.checkpoint_every == 0 or iteration == config.iterations:
+            checkpoint.save(checkpoints / LATEST, state)
+        if np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
+            log.best_reward = row["episode_reward"]
+            checkpoint.save(checkpoints / BEST, state)
+        mean_rate = session_steps / (time.perf_counter() - session_start)
+        eta = (config.iterations - iteration) * config.ppo.env_steps_per_iteration / mean_rate
+        print_fn(f"iter {iteration:>5}/{config.iterations}  steps {row['env_steps'] / 1e6:7.2f}M  "
+                 f"reward {row['episode_reward']:8.3f}  tracking {row['tracking_lin_vel']:.3f}  "
+                 f"level {row['terrain_level']:5.2f}  {rate:8,.0f} steps/s  ETA {_format_duration(eta)}")
+    if not (checkpoints / BEST).exists():
+        checkpoint.save(checkpoints / BEST, state)
+    log.tensorboard.close()
+    return run_dir

@@ -1,0 +1,146 @@
+"""Training: a smoke run's artefacts, the shared recipe, kill-and-resume, checkpoints, export."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from morphbench.cli import main
+from morphbench.env import make_env, wrap_for_training
+from morphbench.errors import MorphbenchError
+from morphbench.train import checkpoint
+from morphbench.train.config import resolve_config, recipe_hash
+from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy, load_training_state
+from morphbench.train.ppo import Learner
+from morphbench.train.runner import train
+
+REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "tracking_lin_vel", "tracking_ang_vel",
+                    "terrain_level", "env_steps_per_s"}
+
+
+def _rows(run_dir: Path) -> list[dict[str, str]]:
+    with (run_dir / "metrics.csv").open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("runs") / "s015"
+    train(0.15, resolve_config("smoke"), run_dir, seed=0, backend="mujoco", print_fn=lambda _: None)
+    return run_dir
+
+
+def test_smoke_run_writes_every_artefact(smoke_run):
+    record = json.loads((smoke_run / "config.json").read_text())
+    assert record["stroke_m"] == 0.15 and record["preset"] == "smoke" and record["backend"] == "mujoco"
+    assert len(record["recipe_hash"]) == 16 and record["code"]["commit"]
+    assert {"jax", "brax", "mujoco", "mujoco-mjx"} <= set(record["libraries"])
+    assert record["device"]["platform"] == "cpu"
+    assert (record["observation_size"], record["action_size"]) == (291, 16)
+    assert sorted(p.name for p in (smoke_run / "model").iterdir()) == ["spot_stroke_150mm.urdf", "spot_stroke_150mm.xml"]
+    rows = _rows(smoke_run)
+    assert [int(r["iteration"]) for r in rows] == list(range(1, 7))
+    assert REQUIRED_COLUMNS <= set(rows[0])
+    assert {c for c in rows[0] if c.startswith("reward/")} >= {"reward/tracking_lin_vel", "reward/torques"}
+    steps = [int(r["env_steps"]) for r in rows]
+    assert steps == [256 * i for i in range(1, 7)]  # 32 envs × 8 steps per iteration
+    assert all(float(r["env_steps_per_s"]) > 0 for r in rows)
+    events = list((smoke_run / "tensorboard").glob("events.out.tfevents.*"))
+    assert events and events[0].stat().st_size > 1000
+    assert {p.name for p in (smoke_run / "checkpoints").iterdir()} == {"latest.npz", "best.npz"}
+
+
+def test_checkpoint_holds_the_whole_training_state(smoke_run):
+    state, _ = load_training_state(smoke_run, "latest")
+    assert int(state.iteration) == 6 and float(state.env_steps) == 6 * 256
+    adam = state.optimizer_state[1]
+    assert float(adam.hyperparams["learning_rate"]) != 1e-3  # the adaptive-KL rate moved and was kept
+    assert int(adam.count) == 6 * 2 * 2  # iterations × epochs × minibatches
+    assert np.any(np.asarray(state.normalizer_params.mean) != 0)  # the statistics were updated
+    # A round trip is exact, optimiser moments included.
+    copy_path = smoke_run.parent / "roundtrip.npz"
+    checkpoint.save(copy_path, state)
+    again = checkpoint.load(copy_path, state)
+    for a, b in zip(jax.tree.leaves(state), jax.tree.leaves(again)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_numpy_export_matches_the_jax_policy(smoke_run, tmp_path):
+    policy = load_policy(smoke_run, "latest")
+    exported = NumpyPolicy(export_numpy(smoke_run, tmp_path / "policy.npz", "latest"))
+    obs = np.random.default_rng(0).normal(size=(16, 291)).astype(np.float32)
+    np.testing.assert_allclose(exported(obs), np.asarray(policy(jnp.asarray(obs))), atol=1e-5)
+    assert np.abs(exported(obs)).max() <= 1.0
+
+
+def test_the_recipe_is_the_same_for_both_strokes_apart_from_sizes():
+    config = resolve_config("smoke")
+    learners = {}
+    for stroke in (0.0, 0.15):
+        env = make_env(stroke, config.terrain, "mujoco", 0, **dict(config.task_overrides))
+        learners[stroke] = Learner(wrap_for_training(env), config.ppo)
+    shapes = {s: jax.tree.map(jnp.shape, l.init(0).params) for s, l in learners.items()}
+    policy = {s: shapes[s].policy["params"] for s in shapes}
+    assert policy[0.0]["hidden_0"]["kernel"] == (279, 32) and policy[0.15]["hidden_0"]["kernel"] == (291, 32)
+    assert policy[0.0]["hidden_1"] == policy[0.15]["hidden_1"]  # same width and depth
+    assert policy[0.0]["hidden_2"]["kernel"] == (32, 2 * 12) and policy[0.15]["hidden_2"]["kernel"] == (32, 2 * 16)
+    assert learners[0.0].config == learners[0.15].config
+    # One hash for both; any learning setting changes it.
+    assert recipe_hash(config) == recipe_hash(resolve_config("smoke"))
+    for change in ({"ppo.entropy_cost": 0.02}, {"iterations": 7}, {"task.rewards.torques": 0.0}):
+        assert recipe_hash(resolve_config("smoke", change)) != recipe_hash(config)
+
+
+def test_missing_and_corrupt_checkpoints_are_clear_errors(smoke_run, tmp_path, capsys):
+    broken = tmp_path / "broken"
+    (broken / "checkpoints").mkdir(parents=True)
+    (broken / "config.json").write_text((smoke_run / "config.json").read_text())
+    with pytest.raises(MorphbenchError, match="No checkpoint"):
+        load_training_state(broken, "latest")
+    (broken / "checkpoints" / "latest.npz").write_bytes(b"not a zip file")
+    with pytest.raises(MorphbenchError, match="corrupt"):
+        load_training_state(broken, "latest")
+    assert main(["train", "--stroke", "0.15", "--preset", "smoke", "--out", str(broken), "--resume"]) == 2
+    assert "corrupt" in capsys.readouterr().err
+    with pytest.raises(MorphbenchError, match="not a training run"):
+        load_policy(tmp_path)
+
+
+def test_kill_and_resume_gives_a_continuous_metrics_file(tmp_path):
+    run_dir = tmp_path / "killed"
+    command = [sys.executable, "-m", "morphbench", "train", "--stroke", "0", "--preset", "smoke", "--out",
+               str(run_dir), "--backend", "mujoco", "--set", "iterations=160", "--set", "checkpoint_every=25"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while time.time() < deadline:  # kill it between checkpoints, mid-run
+        rows = _rows(run_dir) if (run_dir / "metrics.csv").exists() else []
+        if len(rows) >= 60:
+            break
+        time.sleep(0.2)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    before = _rows(run_dir)
+    assert 60 <= len(before) < 160, "the run was not killed mid-way"
+    saved, _ = load_training_state(run_dir, "latest")
+    saved_iteration = int(saved.iteration)
+    assert saved_iteration % 25 == 0 and saved_iteration <= len(before)
+
+    resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    assert f"resuming from iteration {saved_iteration}" in resumed.stdout
+    after = _rows(run_dir)
+    assert [int(r["iteration"]) for r in after] == list(range(1, 161))  # none missing, none twice
+    assert after[:saved_iteration] == before[:saved_iteration]  # the saved history is untouched
+    assert [int(r["env_steps"]) for r in after] == [256 * i for i in range(1, 161)]
+    assert float(after[saved_iteration]["wall_s"]) > float(after[saved_iteration - 1]["wall_s"])
