@@ -18,8 +18,8 @@ from morphbench.terrain.generators import (
     ALL_KINDS,
     MAX_LEVEL,
     TRAINING_KINDS,
+    TerrainParams,
     TileGeometry,
-    check_kind,
     eval_params,
     generate_tile,
     level_params,
@@ -110,6 +110,21 @@ def _assemble(
     return heightfield, spawn
 
 
+def _map(
+    params: list[list[TerrainParams]],
+    kinds: tuple[str, ...],
+    levels: tuple[int | None, ...],
+    seed: int,
+    geometry: TileGeometry,
+    border_m: float,
+) -> TerrainMap:
+    """Generate a grid of tiles (params[row][column]), each from its own seed drawn from `seed`."""
+    rng = np.random.default_rng(seed)
+    tiles = [[generate_tile(p, int(rng.integers(2**31)), geometry) for p in row] for row in params]
+    heightfield, spawn = _assemble(tiles, geometry, border_m)
+    return TerrainMap(heightfield, kinds, levels, spawn, geometry)
+
+
 def training_map(
     seed: int = 0,
     kinds: tuple[str, ...] = TRAINING_KINDS,
@@ -118,27 +133,9 @@ def training_map(
     border_m: float = 10.0,
 ) -> TerrainMap:
     """The curriculum map: tile (row l-1, column k) is kind k at level l."""
-    for kind in kinds:
-        check_kind(kind)
-    rng = np.random.default_rng(seed)
-    tiles = [
-        [generate_tile(level_params(kind, level), int(rng.integers(2**31)), geometry) for kind in kinds]
-        for level in range(1, levels + 1)
-    ]
-    heightfield, spawn = _assemble(tiles, geometry, border_m)
-    return TerrainMap(heightfield, tuple(kinds), tuple(range(1, levels + 1)), spawn, geometry)
-
-
-def evaluation_map(
-    kind: str,
-    seed: int = 0,
-    tiles_per_side: int = 5,
-    geometry: TileGeometry = TileGeometry(),
-    border_m: float = 10.0,
-) -> TerrainMap:
-    """A tiles_per_side² tiling of one kind at its evaluation parameters; random kinds differ per tile."""
-    check_kind(kind)
-    return tiling_map(kind, None, seed, tiles_per_side, geometry, border_m)
+    rows = tuple(range(1, levels + 1))
+    params = [[level_params(kind, level) for kind in kinds] for level in rows]
+    return _map(params, tuple(kinds), rows, seed, geometry, border_m)
 
 
 def tiling_map(
@@ -149,16 +146,22 @@ def tiling_map(
     geometry: TileGeometry = TileGeometry(),
     border_m: float = 10.0,
 ) -> TerrainMap:
-    """A tiles_per_side² tiling of one kind at one level (None: the evaluation parameters)."""
-    check_kind(kind)
-    rng = np.random.default_rng(seed)
-    params = eval_params(kind) if level is None else level_params(kind, level)
-    tiles = [
-        [generate_tile(params, int(rng.integers(2**31)), geometry) for _ in range(tiles_per_side)]
-        for _ in range(tiles_per_side)
-    ]
-    heightfield, spawn = _assemble(tiles, geometry, border_m)
-    return TerrainMap(heightfield, (kind,) * tiles_per_side, (level,) * tiles_per_side, spawn, geometry)
+    """A tiles_per_side² tiling of one kind at one level (None: the evaluation parameters);
+    random kinds draw every tile anew."""
+    tile = eval_params(kind) if level is None else level_params(kind, level)
+    params = [[tile] * tiles_per_side for _ in range(tiles_per_side)]
+    return _map(params, (kind,) * tiles_per_side, (level,) * tiles_per_side, seed, geometry, border_m)
+
+
+def evaluation_map(
+    kind: str,
+    seed: int = 0,
+    tiles_per_side: int = 5,
+    geometry: TileGeometry = TileGeometry(),
+    border_m: float = 10.0,
+) -> TerrainMap:
+    """The paper's evaluation terrain: a 5 × 5 tiling of one kind at its evaluation parameters."""
+    return tiling_map(kind, None, seed, tiles_per_side, geometry, border_m)
 
 
 def showcase_map(
@@ -168,12 +171,7 @@ def showcase_map(
     border_m: float = 2.0,
 ) -> TerrainMap:
     """One tile of each kind at its evaluation parameters, side by side in x (Fig. 2, self-tests)."""
-    for kind in kinds:
-        check_kind(kind)
-    rng = np.random.default_rng(seed)
-    tiles = [[generate_tile(eval_params(kind), int(rng.integers(2**31)), geometry) for kind in kinds]]
-    heightfield, spawn = _assemble(tiles, geometry, border_m)
-    return TerrainMap(heightfield, tuple(kinds), (None,), spawn, geometry)
+    return _map([[eval_params(kind) for kind in kinds]], tuple(kinds), (None,), seed, geometry, border_m)
 
 
 def attach_to_spec(spec: mujoco.MjSpec, heightfield: HeightField, friction: float = 1.0) -> None:

@@ -83,7 +83,7 @@ PRESETS: dict[str, TrainConfig] = {
         preset="quick",
         ppo=PPOConfig(num_envs=1024, unroll_length=24, policy_hidden_layers=(128, 128),
                       value_hidden_layers=(256, 256)),
-        iterations=150,
+        iterations=170,  # ≈ 4.2 M env steps, under 20 minutes at ≈ 4,000 steps/s on 2 cores
         terrain="flat",
         checkpoint_every=10,
     ),

@@ -71,7 +71,7 @@ def initial_training_state(network, optimizer, observation_size: int, seed: int)
     )
     normalizer = running_statistics.init_state(specs.Array((observation_size,), jnp.float32))
     return TrainingState(optimizer.init(params), params, normalizer,
-                         jnp.zeros((), jnp.float32), jnp.zeros((), jnp.int32), key)
+                         jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), key)
 
 
 def policy_params(state: TrainingState):

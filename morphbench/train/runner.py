@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import csv
+import functools
 import dataclasses
 import json
 import math
@@ -112,7 +113,7 @@ def train(
     seed: int = 0,
     backend: str = "auto",
     resume: bool = False,
-    print_fn: Callable[[str], None] = print,
+    print_fn: Callable[[str], None] = functools.partial(print, flush=True),
 ) -> Path:
     """Train one morphology; returns the run directory. Resumes from checkpoints/latest.npz."""
     run_dir = Path(run_dir)
