@@ -33,9 +33,7 @@ def walk(run_dir: Path, robots: int, which: str) -> dict[str, float]:
     policy = load_policy(run_dir, which)
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     state = reset(jax.random.split(jax.random.PRNGKey(123), robots))
-    state = state.replace(info={**state.info, "command": jnp.tile(jnp.array(COMMAND), (robots, 1))})
-    # The first observation was taken with the sampled command: take it again with ours.
-    state = state.replace(obs=state.obs.at[:, :3].set(jnp.array(COMMAND)))
+    state = env.set_command(state, jnp.array(COMMAND))
     start = np.asarray(state.pipeline_state.qpos[:, :2])
     heading = np.asarray(jax.vmap(yaw)(state.pipeline_state.qpos[:, 3:7]))
     fell = np.zeros(robots, bool)

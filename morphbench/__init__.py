@@ -15,5 +15,12 @@ def make_env(*args, **kwargs):
     return _make_env(*args, **kwargs)
 
 
+def cost_of_transport(force, velocity, total_mass_kg, speed_mps, g=9.81):
+    """The paper's Cost of Transport; see `morphbench.evaluate.cot.cost_of_transport`."""
+    from morphbench.evaluate.cot import cost_of_transport as _cost_of_transport
+
+    return _cost_of_transport(force, velocity, total_mass_kg, speed_mps, g)
+
+
 __version__ = "0.1.0"
-__all__ = ["MAX_STROKE_M", "Morphology", "MorphbenchError", "__version__", "make_env"]
+__all__ = ["MAX_STROKE_M", "Morphology", "MorphbenchError", "__version__", "cost_of_transport", "make_env"]

@@ -114,6 +114,50 @@ def _command_train(args: argparse.Namespace) -> None:
     print(f"done: {out}")
 
 
+def _checked_run_dir(text: str, which: str) -> Path:
+    run_dir = Path(text)
+    if not (run_dir / "config.json").is_file():
+        raise MorphbenchError(f"{text!r} is not a training run (no config.json).")
+    if not (run_dir / "checkpoints" / f"{which}.npz").is_file():
+        raise MorphbenchError(f"{text!r} has no trained policy (no checkpoints/{which}.npz).")
+    return run_dir
+
+
+def _command_evaluate(args: argparse.Namespace) -> None:
+    from morphbench.evaluate.protocol import evaluate, parse_terrains
+
+    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    terrains = parse_terrains(args.terrains)
+    runs = int(parse_number(args.runs, "number of runs"))
+    duration_s = parse_number(args.duration, "duration")
+    evaluate(run_dir, terrains, runs, duration_s, int(parse_number(args.seed, "seed")), args.checkpoint)
+
+
+def _command_play(args: argparse.Namespace) -> None:
+    # MuJoCo picks its OpenGL platform when first imported: headless rendering needs EGL.
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from morphbench.evaluate.protocol import parse_terrains
+
+    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    (kind,) = parse_terrains(args.terrain) if "," not in args.terrain and args.terrain != "all" else (None,)
+    if kind is None:
+        raise MorphbenchError("--terrain takes one terrain kind.")
+    if args.out is None and args.snapshots is None:
+        raise MorphbenchError("Nothing to write: give --out video.mp4 and/or --snapshots frames.png.")
+    video = _checked_output_path(args.out, (".mp4",), "--out")
+    snapshots = _checked_output_path(args.snapshots, (".png",), "--snapshots")
+    from morphbench.evaluate.play import render_frames, write_snapshots, write_video
+
+    frames = render_frames(run_dir, kind, parse_number(args.duration, "duration"),
+                           int(parse_number(args.seed, "seed")), args.checkpoint)
+    if video is not None:
+        write_video(frames, video)
+        print(f"wrote {video} ({len(frames)} frames)")
+    if snapshots is not None:
+        write_snapshots(frames, snapshots)
+        print(f"wrote {snapshots}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="morphbench",
@@ -185,6 +229,37 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="change a setting: iterations=20, ppo.num_envs=256, task.noise.enabled=false (repeatable)")
     train.set_defaults(handler=_command_train)
+
+    evaluate = commands.add_parser(
+        "evaluate",
+        help="run the paper's Cost of Transport protocol on a trained run",
+        description=(
+            "The paper's evaluation: on a 5 × 5 tiling of each terrain, the robot starts at the centre, "
+            "follows one random command for the first half and another for the second, with no noise or "
+            "pushes and the deterministic policy. Writes RUN_DIR/eval/cot.csv and eval/tracking.parquet."
+        ),
+    )
+    evaluate.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    evaluate.add_argument("--terrains", default="all", metavar="K1,K2", help="'all' (default) or a comma list of terrains")
+    evaluate.add_argument("--runs", default="5", metavar="N", help="runs per terrain (default 5)")
+    evaluate.add_argument("--duration", default="20", metavar="S", help="seconds per run (default 20)")
+    evaluate.add_argument("--seed", default="0", metavar="N", help="seed of commands, headings and terrains (default 0)")
+    evaluate.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    evaluate.set_defaults(handler=_command_evaluate)
+
+    play = commands.add_parser(
+        "play",
+        help="render a trained policy to a video and/or a strip of snapshots",
+        description="Render run 0 of the evaluation protocol on one terrain with MuJoCo's offscreen renderer.",
+    )
+    play.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    play.add_argument("--terrain", required=True, metavar="KIND", help="one evaluation terrain")
+    play.add_argument("--out", metavar="VIDEO.mp4", help="write an MP4 video")
+    play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames")
+    play.add_argument("--duration", default="10", metavar="S", help="seconds to render (default 10)")
+    play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
+    play.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    play.set_defaults(handler=_command_play)
     return parser
 
 

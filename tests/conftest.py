@@ -19,3 +19,15 @@ def spot_mjcf() -> dict[float, str]:
 def spot_models(spot_mjcf) -> dict[float, mujoco.MjModel]:
     """Models compiled from the written MJCF, so tests check what users get on disk."""
     return {stroke: mujoco.MjModel.from_xml_string(xml) for stroke, xml in spot_mjcf.items()}
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory):
+    """A run directory trained with the smoke preset (stroke 0.15 m, MuJoCo C), shared by the
+    training and evaluation tests: training compiles for about 20 s."""
+    from morphbench.train.config import resolve_config
+    from morphbench.train.runner import train
+
+    run_dir = tmp_path_factory.mktemp("runs") / "s015"
+    train(0.15, resolve_config("smoke"), run_dir, seed=0, backend="mujoco", print_fn=lambda _: None)
+    return run_dir

@@ -23,7 +23,6 @@ from morphbench.train import checkpoint
 from morphbench.train.config import resolve_config, recipe_hash
 from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy, load_training_state
 from morphbench.train.ppo import Learner
-from morphbench.train.runner import train
 
 REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "tracking_lin_vel", "tracking_ang_vel",
                     "terrain_level", "env_steps_per_s"}
@@ -32,13 +31,6 @@ REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "track
 def _rows(run_dir: Path) -> list[dict[str, str]]:
     with (run_dir / "metrics.csv").open(newline="") as handle:
         return list(csv.DictReader(handle))
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    run_dir = tmp_path_factory.mktemp("runs") / "s015"
-    train(0.15, resolve_config("smoke"), run_dir, seed=0, backend="mujoco", print_fn=lambda _: None)
-    return run_dir
 
 
 def test_smoke_run_writes_every_artefact(smoke_run):

@@ -22,7 +22,7 @@ from brax.envs.base import Env, State
 from morphbench.env import kinematics
 from morphbench.env.config import TaskConfig
 from morphbench.env.curriculum import next_level
-from morphbench.env.observation import assemble, observation_parts, observation_size
+from morphbench.env.observation import assemble, observation_parts, observation_size, part_slices
 from morphbench.env.physics import PhysicsBackend
 from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
 from morphbench.env.scene import SceneLayout
@@ -123,7 +123,7 @@ class LocomotionEnv(Env):
             base_lin_vel=base_lin_vel,
             base_ang_vel=base_ang_vel,
             gravity=gravity,
-            base_height_m=jnp.mean(scan),
+            base_height_m=jnp.mean(scan),  # = base_height_m(qpos), with the scan already taken
             normalised_force=sensors[layout.actuator_force_adr] / self._effort,
             action=action,
             last_action=info["last_action"],
@@ -176,6 +176,18 @@ class LocomotionEnv(Env):
         if not config.auto_reset:
             return next_state
         return self._auto_reset(next_state, reset_key)
+
+    def base_height_m(self, qpos: jax.Array) -> jax.Array:
+        """Base z above the mean ground under the height scan: what the base-height reward sees."""
+        quat = qpos[3:7] / jnp.linalg.norm(qpos[3:7])
+        return jnp.mean(height_scan(self._field, qpos[:3], kinematics.yaw(quat), self._scan_offsets))
+
+    def set_command(self, state: State, command: jax.Array) -> State:
+        """The same state with another velocity command, in its info and in its observation."""
+        part = next(p for p in self._parts if p.name == "command")
+        where = part_slices(self._parts)["command"]
+        obs = state.obs.at[..., where].set(part.scale * command)
+        return state.replace(obs=obs, info={**state.info, "command": jnp.broadcast_to(command, state.info["command"].shape)})
 
     # --- pieces ---------------------------------------------------------------------------
 

@@ -1,0 +1,181 @@
+"""The paper's evaluation protocol (section IV-B) and the tidy tables it writes.
+
+For each terrain: a 5 × 5 tiling at the evaluation parameters, the robot spawned at the centre
+tile's platform, one random (vx, vy, ωz) command for the first half and another for the second,
+no noise, pushes or randomisation, the deterministic policy. Runs of one terrain go in parallel.
+Commands come from the seed alone, so every morphology evaluated with the same seed gets the same
+commands and headings, run by run.
+
+Power is sampled once per control step (50 Hz): the actuator forces of the step's last physics
+substep times the joint velocities at its end.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+from typing import Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+
+from morphbench import robot_names as names
+from morphbench.env import make_env
+from morphbench.env.config import CommandConfig
+from morphbench.errors import MorphbenchError
+from morphbench.evaluate.cot import cost_of_transport
+from morphbench.files import write_atomically
+from morphbench.terrain.generators import EVALUATION_KINDS
+from morphbench.train.policy import load_policy, read_run_config
+
+MIN_COMMAND_SPEED_MPS = 0.3
+"""Commands slower than this are drawn again, so the CoT's mean speed is never near zero."""
+COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s"]
+
+
+def evaluation_commands(seed: int, runs: int, ranges: CommandConfig = CommandConfig()) -> np.ndarray:
+    """[runs, 2, 3] commands (first half, second half) from the training ranges."""
+    rng = np.random.default_rng(seed)
+    low = np.array([ranges.vx_mps[0], ranges.vy_mps[0], ranges.wz_radps[0]])
+    high = np.array([ranges.vx_mps[1], ranges.vy_mps[1], ranges.wz_radps[1]])
+    commands = np.empty((runs, 2, 3))
+    for index in np.ndindex(runs, 2):
+        while True:
+            command = rng.uniform(low, high)
+            if np.hypot(command[0], command[1]) >= MIN_COMMAND_SPEED_MPS:
+                commands[index] = command
+                break
+    return commands
+
+
+def parse_terrains(text: str) -> tuple[str, ...]:
+    kinds = EVALUATION_KINDS if text == "all" else tuple(k.strip() for k in text.split(",") if k.strip())
+    unknown = [k for k in kinds if k not in EVALUATION_KINDS]
+    if unknown or not kinds:
+        raise MorphbenchError(
+            f"Unknown evaluation terrain {', '.join(unknown) or repr(text)}; choose 'all' or some of "
+            f"{', '.join(EVALUATION_KINDS)}."
+        )
+    return kinds
+
+
+@functools.lru_cache(maxsize=16)
+def evaluation_env(stroke_m: float, kind: str, seed: int, runs: int):
+    """The env and its compiled functions for one terrain (cached: compiling takes seconds)."""
+    env = make_env(stroke_m, f"eval:{kind}", "mujoco", seed=seed, auto_reset=False, spawn_at_centre=True,
+                   terrain_seed=seed, **{"noise.enabled": False, "randomization.enabled": False,
+                                         "commands.resample_s": None})
+    return env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)), jax.jit(jax.vmap(env.base_height_m))
+
+
+def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
+    w, x, y, z = (quat / np.linalg.norm(quat, axis=-1, keepdims=True)).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def rollout(policy: Callable, stroke_m: float, kind: str, runs: int, duration_s: float, seed: int) -> dict:
+    """Run the protocol on one terrain; returns per-step arrays [T, runs, ...]."""
+    env, reset, step, base_height = evaluation_env(stroke_m, kind, seed, runs)
+    commands = evaluation_commands(seed, runs, env.config.commands)
+    state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
+    steps = env.config.steps(duration_s)
+    layout = env.layout
+    log = {k: [] for k in ("qpos", "qvel", "force", "fell", "command", "base_height")}
+    for t in range(steps):
+        if t == steps // 2:
+            state = env.set_command(state, jnp.asarray(commands[:, 1]))
+        command = np.asarray(state.info["command"])
+        state = step(state, policy(state.obs))
+        physics = jax.device_get(state.pipeline_state)
+        log["qpos"].append(physics.qpos)
+        log["qvel"].append(physics.qvel)
+        log["force"].append(physics.sensordata[:, layout.actuator_force_adr])
+        # A fall is a termination; the time limit (a truncation) is not.
+        log["fell"].append((np.asarray(state.done) > 0) & (np.asarray(state.info["truncation"]) == 0))
+        log["command"].append(command)
+        log["base_height"].append(np.asarray(base_height(state.pipeline_state.qpos)))
+    data = {k: np.stack(v) for k, v in log.items()}
+    data.update(env=env, dt=env.config.control_dt_s)
+    return data
+
+
+def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict], pd.DataFrame]:
+    """CoT rows and the tracking time series of one terrain; a run is cut where it fell."""
+    env, dt = data["env"], data["dt"]
+    layout = env.layout
+    qpos, qvel = data["qpos"], data["qvel"]
+    steps, runs = data["fell"].shape
+    rotation = _rotation_matrices(qpos[..., 3:7].reshape(-1, 4)).reshape(steps, runs, 3, 3)
+    yaw = np.arctan2(rotation[..., 1, 0], rotation[..., 0, 0])
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    vx = cos * qvel[..., 0] + sin * qvel[..., 1]  # world velocity in the base's yaw frame
+    vy = -sin * qvel[..., 0] + cos * qvel[..., 1]
+    wz = np.einsum("trij,trj->tri", rotation, qvel[..., 3:6])[..., 2]  # yaw rate, world z
+    speed = np.hypot(qvel[..., 0], qvel[..., 1])
+    joint_velocity = qvel[..., layout.joint_qvel_adr]
+    slide_names = [n for n in names.actuated_joint_names(stroke_m > 0) if n.endswith(names.SLIDE_JOINT_SUFFIX)]
+    slide_adr = [layout.joint_qpos_adr[i] for i, n in enumerate(names.actuated_joint_names(stroke_m > 0))
+                 if n in slide_names]
+    rows, frames = [], []
+    for run in range(runs):
+        falls = np.flatnonzero(data["fell"][:, run])
+        fell = falls.size > 0
+        end = int(falls[0]) + 1 if fell else steps
+        cot = (cost_of_transport(data["force"][:end, run], joint_velocity[:end, run], layout.total_mass_kg,
+                                 speed[:end, run]) if speed[:end, run].mean() > 0 else float("nan"))
+        rows.append({"terrain": kind, "run": run, "seed": seed, "stroke_m": stroke_m, "cot": cot,
+                     "mean_speed_mps": float(speed[:end, run].mean()),
+                     "distance_m": float(speed[:end, run].sum() * dt), "fell": bool(fell),
+                     "duration_s": end * dt})
+        frame = pd.DataFrame({
+            "t": (np.arange(end) + 1) * dt, "terrain": kind, "run": run,
+            "cmd_vx": data["command"][:end, run, 0], "cmd_vy": data["command"][:end, run, 1],
+            "cmd_wz": data["command"][:end, run, 2],
+            "vx": vx[:end, run], "vy": vy[:end, run], "wz": wz[:end, run],
+            "base_height": data["base_height"][:end, run], "desired_height": env.config.desired_base_height_m,
+        })
+        for name, adr in zip(slide_names, slide_adr):
+            frame[name] = qpos[:end, run, adr]
+        frames.append(frame)
+    return rows, pd.concat(frames, ignore_index=True)
+
+
+def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = 5,
+             duration_s: float = 20.0, seed: int = 0, which: str = "latest",
+             print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
+    """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet."""
+    run_dir = Path(run_dir)
+    record = read_run_config(run_dir)
+    if runs < 1 or duration_s <= 0:
+        raise MorphbenchError("--runs must be at least 1 and --duration positive.")
+    policy = load_policy(run_dir, which)
+    stroke_m = float(record["stroke_m"])
+    cot_rows, tracking = [], []
+    for number, kind in enumerate(terrains, 1):
+        rows, frame = tables(rollout(policy, stroke_m, kind, runs, duration_s, seed), kind, seed, stroke_m)
+        cot_rows += rows
+        tracking.append(frame)
+        fell = sum(r["fell"] for r in rows)
+        stood = [r["cot"] for r in rows if not r["fell"] and np.isfinite(r["cot"])]
+        mean_cot = float(np.mean(stood)) if stood else float("nan")
+        print_fn(f"[{number}/{len(terrains)}] {kind:<17} CoT {mean_cot:6.3f} (runs that stood)  "
+                 f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}")
+    out = run_dir / "eval"
+    out.mkdir(exist_ok=True)
+    cot = pd.DataFrame(cot_rows, columns=COT_COLUMNS)
+    write_atomically(out / "cot.csv", lambda tmp: cot.to_csv(tmp, index=False))
+    series = pd.concat(tracking, ignore_index=True)
+    write_atomically(out / "tracking.parquet", lambda tmp: series.to_parquet(tmp, index=False))
+    write_atomically(out / "protocol.json", lambda tmp: tmp.write_text(json.dumps(
+        {"terrains": list(terrains), "runs": runs, "duration_s": duration_s, "seed": seed, "checkpoint": which,
+         "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
+    print_fn(f"{int(cot['fell'].sum())} of {len(cot)} runs fell (kept in cot.csv, flagged in 'fell'); "
+             f"wrote {out / 'cot.csv'} and {out / 'tracking.parquet'}")
+    return out

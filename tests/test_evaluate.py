@@ -1,0 +1,119 @@
+"""Evaluation: the CoT function, the protocol's tables, determinism, errors, and rendering."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import morphbench
+from morphbench.cli import main
+from morphbench.errors import MorphbenchError
+from morphbench.evaluate.protocol import COT_COLUMNS, MIN_COMMAND_SPEED_MPS, evaluate, evaluation_commands
+
+TRACKING_COLUMNS = {"t", "terrain", "run", "cmd_vx", "cmd_vy", "cmd_wz", "vx", "vy", "wz", "base_height",
+                    "desired_height", "fl_ext", "fr_ext", "hl_ext", "hr_ext"}
+
+
+def test_cost_of_transport_on_a_hand_computed_case():
+    force = [[2.0, 3.0], [1.0, -4.0]]
+    velocity = [[1.0, 1.0], [2.0, 1.0]]  # powers [2, 3] and [2, −4]: the −4 does not count
+    cot = morphbench.cost_of_transport(force, velocity, total_mass_kg=10.0, speed_mps=[1.0, 3.0])
+    assert cot == pytest.approx(((2 + 3) + 2) / 2 / (10.0 * 9.81 * 2.0))
+
+
+def test_negative_power_never_counts():
+    braking = morphbench.cost_of_transport([[5.0, -5.0]], [[1.0, 1.0]], 1.0, [1.0], g=1.0)
+    assert braking == pytest.approx(5.0)  # not 0: the braking actuator recovers nothing
+    assert morphbench.cost_of_transport([[-5.0]], [[1.0]], 1.0, [1.0]) == 0.0
+
+
+def test_cost_of_transport_refuses_bad_input():
+    with pytest.raises(MorphbenchError, match="mean speed is zero"):
+        morphbench.cost_of_transport([[1.0]], [[1.0]], 1.0, [0.0])
+    with pytest.raises(MorphbenchError, match="must be"):
+        morphbench.cost_of_transport([[1.0, 2.0]], [[1.0]], 1.0, [1.0])
+
+
+def test_commands_are_fast_enough_and_depend_on_the_seed_only():
+    commands = evaluation_commands(3, 50)
+    assert commands.shape == (50, 2, 3)
+    assert np.hypot(commands[..., 0], commands[..., 1]).min() >= MIN_COMMAND_SPEED_MPS
+    np.testing.assert_array_equal(commands, evaluation_commands(3, 50))
+    assert not np.array_equal(commands, evaluation_commands(4, 50))
+
+
+@pytest.fixture(scope="module")
+def evaluated(smoke_run):
+    evaluate(smoke_run, ("flat", "stairs_up"), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None)
+    return pd.read_csv(smoke_run / "eval" / "cot.csv"), pd.read_parquet(smoke_run / "eval" / "tracking.parquet")
+
+
+def test_evaluation_writes_both_tables(evaluated):
+    cot, tracking = evaluated
+    assert list(cot.columns) == COT_COLUMNS
+    assert sorted(zip(cot["terrain"], cot["run"])) == [("flat", 0), ("flat", 1), ("stairs_up", 0), ("stairs_up", 1)]
+    assert (cot["stroke_m"] == 0.15).all() and (cot["seed"] == 1).all()
+    assert cot["fell"].dtype == bool
+    stood = cot[~cot["fell"]]
+    assert np.isfinite(stood["cot"]).all() and (stood["cot"] > 0).all()
+    assert set(tracking.columns) == TRACKING_COLUMNS
+    assert (tracking["desired_height"] == 0.47).all()
+    one = tracking[(tracking["terrain"] == "flat") & (tracking["run"] == 0)]
+    if not cot[(cot.terrain == "flat") & (cot.run == 0)]["fell"].item():
+        assert len(one) == 100 and one["t"].iloc[-1] == pytest.approx(2.0)
+
+
+def test_the_two_command_phases_show_in_the_time_series(evaluated):
+    _, tracking = evaluated
+    run = tracking[(tracking["terrain"] == "stairs_up") & (tracking["run"] == 1)]
+    first, second = run[run["t"] <= 1.0], run[run["t"] > 1.0]
+    for phase in (first, second):
+        assert phase[["cmd_vx", "cmd_vy", "cmd_wz"]].nunique().max() == 1  # constant within a half
+    assert not np.allclose(first[["cmd_vx", "cmd_vy"]].iloc[0], second[["cmd_vx", "cmd_vy"]].iloc[0])
+    np.testing.assert_allclose(first[["cmd_vx", "cmd_vy", "cmd_wz"]].iloc[0], evaluation_commands(1, 2)[1, 0])
+
+
+def test_same_seed_same_cot(smoke_run, evaluated):
+    cot, _ = evaluated
+    evaluate(smoke_run, ("flat", "stairs_up"), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None)
+    pd.testing.assert_frame_equal(pd.read_csv(smoke_run / "eval" / "cot.csv"), cot)
+
+
+def test_unknown_terrains_and_runs_without_a_policy_are_clear_errors(smoke_run, tmp_path, capsys):
+    assert main(["evaluate", str(smoke_run), "--terrains", "flat,lava"]) == 2
+    assert "Unknown evaluation terrain lava" in capsys.readouterr().err
+    assert main(["evaluate", str(tmp_path)]) == 2
+    assert "not a training run" in capsys.readouterr().err
+    (tmp_path / "config.json").write_text("{}")
+    assert main(["evaluate", str(tmp_path)]) == 2
+    assert "no trained policy" in capsys.readouterr().err
+
+
+def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
+    import imageio.v2 as imageio
+
+    video, strip = tmp_path / "walk.mp4", tmp_path / "strip.png"
+    result = subprocess.run(
+        [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "stairs_down", "--duration", "1",
+         "--out", str(video), "--snapshots", str(strip)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    frames = imageio.mimread(video)
+    assert len(frames) >= 20 and frames[0].shape == (480, 640, 3)
+    assert np.abs(frames[0].astype(float) - frames[-1].astype(float)).mean() > 0.5  # the robot moved
+    assert frames[0].std() > 10  # a picture, not a blank frame
+    assert imageio.imread(strip).shape[1] == 6 * 640
+
+
+def test_reaching_the_time_limit_is_not_a_fall(evaluated):
+    # The default pose (zero action) stands; running past the task's 20 s episode must not flag it.
+    from morphbench.evaluate.protocol import rollout, tables
+
+    data = rollout(lambda obs: np.zeros((obs.shape[0], 16), np.float32), 0.15, "flat", runs=2, duration_s=20.1, seed=1)
+    rows, frame = tables(data, "flat", 1, 0.15)
+    assert [r["fell"] for r in rows] == [False, False]
+    assert [r["duration_s"] for r in rows] == [pytest.approx(20.1), pytest.approx(20.1)]
+    assert frame["t"].max() == pytest.approx(20.1)
