@@ -136,19 +136,19 @@ def _command_evaluate(args: argparse.Namespace) -> None:
 def _command_play(args: argparse.Namespace) -> None:
     # MuJoCo picks its OpenGL platform when first imported: headless rendering needs EGL.
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from morphbench.evaluate.protocol import parse_terrains
-
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
-    (kind,) = parse_terrains(args.terrain) if "," not in args.terrain and args.terrain != "all" else (None,)
-    if kind is None:
-        raise MorphbenchError("--terrain takes one terrain kind.")
     if args.out is None and args.snapshots is None:
         raise MorphbenchError("Nothing to write: give --out video.mp4 and/or --snapshots frames.png.")
     video = _checked_output_path(args.out, (".mp4",), "--out")
     snapshots = _checked_output_path(args.snapshots, (".png",), "--snapshots")
+    from morphbench.evaluate.protocol import parse_terrains
+
+    kinds = parse_terrains(args.terrain)
+    if len(kinds) != 1:
+        raise MorphbenchError("--terrain takes one terrain kind.")
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
-    frames = render_frames(run_dir, kind, parse_number(args.duration, "duration"),
+    frames = render_frames(run_dir, kinds[0], parse_number(args.duration, "duration"),
                            int(parse_number(args.seed, "seed")), args.checkpoint)
     if video is not None:
         write_video(frames, video)

@@ -94,9 +94,11 @@ def render_urdf(morphology: Morphology) -> str:
     return document.toprettyxml(indent="  ")
 
 
-def build_spec(morphology: Morphology, config: ModelConfig = ModelConfig()) -> mujoco.MjSpec:
-    """The complete scene for one variant, as an editable MjSpec."""
-    spec = mujoco.MjSpec.from_string(render_urdf(morphology))
+def build_spec(
+    morphology: Morphology, config: ModelConfig = ModelConfig(), urdf_text: str | None = None
+) -> mujoco.MjSpec:
+    """The complete scene for one variant, as an editable MjSpec (from `urdf_text` if given)."""
+    spec = mujoco.MjSpec.from_string(urdf_text or render_urdf(morphology))
     spec.modelname = morphology.name
     spec.compiler.degree = False  # radians, like the URDF; the written MJCF says so explicitly
     _set_options(spec, config)
@@ -306,9 +308,9 @@ def write_model(
     morphology: Morphology, out_dir: str | os.PathLike, config: ModelConfig = ModelConfig()
 ) -> tuple[Path, Path, ModelSummary]:
     """Write `<name>.urdf` and `<name>.xml` into out_dir; nothing is written unless both are good."""
-    spec = build_spec(morphology, config)
-    model = spec.compile()
     urdf_text = render_urdf(morphology)
+    spec = build_spec(morphology, config, urdf_text)
+    model = spec.compile()
     mjcf_text = spec.to_xml()
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
