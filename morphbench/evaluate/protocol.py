@@ -120,9 +120,8 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     wz = np.einsum("trij,trj->tri", rotation, qvel[..., 3:6])[..., 2]  # yaw rate, world z
     speed = np.hypot(qvel[..., 0], qvel[..., 1])
     joint_velocity = qvel[..., layout.joint_qvel_adr]
-    slide_names = [n for n in names.actuated_joint_names(stroke_m > 0) if n.endswith(names.SLIDE_JOINT_SUFFIX)]
-    slide_adr = [layout.joint_qpos_adr[i] for i, n in enumerate(names.actuated_joint_names(stroke_m > 0))
-                 if n in slide_names]
+    slides = [(name, adr) for name, adr in zip(names.actuated_joint_names(stroke_m > 0), layout.joint_qpos_adr)
+              if name.endswith(names.SLIDE_JOINT_SUFFIX)]
     rows, frames = [], []
     for run in range(runs):
         falls = np.flatnonzero(data["fell"][:, run])
@@ -141,7 +140,7 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
             "vx": vx[:end, run], "vy": vy[:end, run], "wz": wz[:end, run],
             "base_height": data["base_height"][:end, run], "desired_height": env.config.desired_base_height_m,
         })
-        for name, adr in zip(slide_names, slide_adr):
+        for name, adr in slides:
             frame[name] = qpos[:end, run, adr]
         frames.append(frame)
     return rows, pd.concat(frames, ignore_index=True)

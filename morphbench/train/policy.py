@@ -15,7 +15,13 @@ from morphbench.errors import MorphbenchError
 from morphbench.files import write_atomically
 from morphbench.train import checkpoint
 from morphbench.train.config import PPOConfig
-from morphbench.train.ppo import TrainingState, initial_training_state, make_network, make_optimizer
+from morphbench.train.ppo import (
+    TrainingState,
+    initial_training_state,
+    make_network,
+    make_optimizer,
+    policy_params,
+)
 
 
 def read_run_config(run_dir: str | Path) -> dict:
@@ -30,36 +36,39 @@ def _ppo_config(record: dict) -> PPOConfig:
     return PPOConfig(**values)
 
 
-def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
+def _load(run_dir: str | Path, which: str):
+    """The checkpoint's training state, with the run's record, PPO config and network."""
     record = read_run_config(run_dir)
     config = _ppo_config(record)
     network = make_network(record["observation_size"], record["action_size"], config)
     template = initial_training_state(network, make_optimizer(config), record["observation_size"], 0)
     state = checkpoint.load(Path(run_dir) / "checkpoints" / f"{which}.npz", template)
+    return state, record, config, network
+
+
+def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
+    state, record, _, _ = _load(run_dir, which)
     return state, record
 
 
 def load_policy(run_dir: str | Path, which: str = "best", deterministic: bool = True) -> Callable:
     """obs [..., obs_size] → action [..., action_size] in [−1, 1]; deterministic = the distribution's mode."""
-    state, record = load_training_state(run_dir, which)
-    network = make_network(record["observation_size"], record["action_size"], _ppo_config(record))
-    policy = ppo_networks.make_inference_fn(network)(
-        (state.normalizer_params, state.params.policy, state.params.value), deterministic=deterministic
-    )
+    state, _, _, network = _load(run_dir, which)
+    policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=deterministic)
     key = jax.random.PRNGKey(0)
     return jax.jit(lambda obs: policy(obs, key)[0])
 
 
 def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best") -> Path:
     """The policy and its observation normaliser as a plain .npz for `NumpyPolicy`."""
-    state, record = load_training_state(run_dir, which)
+    state, record, config, _ = _load(run_dir, which)
     layers = state.params.policy["params"]
     names = sorted(layers, key=lambda n: int(n.split("_")[-1]))
     arrays = {
         "obs_mean": np.asarray(state.normalizer_params.mean),
         "obs_std": np.asarray(state.normalizer_params.std),
-        "normalize": np.asarray(_ppo_config(record).normalize_observations),
-        "activation": np.asarray(_ppo_config(record).activation),
+        "normalize": np.asarray(config.normalize_observations),
+        "activation": np.asarray(config.activation),
         "action_size": np.asarray(record["action_size"]),
     }
     for index, name in enumerate(names):

@@ -28,6 +28,7 @@ from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
 from morphbench.train.config import TrainConfig, recipe, recipe_hash
+from morphbench.train.policy import read_run_config
 from morphbench.train.ppo import Learner
 
 LATEST, BEST = "latest.npz", "best.npz"
@@ -125,7 +126,7 @@ def train(
     record = config_record(stroke_m, config, seed, env.backend, env)
     config_path = run_dir / "config.json"
     if resume and config_path.exists():
-        previous = json.loads(config_path.read_text())
+        previous = read_run_config(run_dir)
         if (previous["recipe_hash"], previous["stroke_m"], previous["seed"]) != (
             record["recipe_hash"], stroke_m, seed):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, stroke or seed.")
