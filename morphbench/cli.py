@@ -16,6 +16,7 @@ from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
 from morphbench.terrain.generators import ALL_KINDS
 
 EXIT_BAD_INPUT = 2
+EXIT_RUNS_FAILED = 1
 
 
 class _Parser(argparse.ArgumentParser):
@@ -96,7 +97,7 @@ def _command_terrain(args: argparse.Namespace) -> None:
 
 
 def _command_train(args: argparse.Namespace) -> None:
-    from morphbench.env.physics import BACKENDS
+    from morphbench.env.config import BACKENDS
     from morphbench.train.config import parse_setting, resolve_config
 
     stroke_m = parse_number(args.stroke, "stroke")
@@ -124,7 +125,8 @@ def _checked_run_dir(text: str, which: str) -> Path:
 
 
 def _command_evaluate(args: argparse.Namespace) -> None:
-    from morphbench.evaluate.protocol import evaluate, parse_terrains
+    from morphbench.evaluate.protocol import evaluate
+    from morphbench.terrain.generators import parse_terrains
 
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     terrains = parse_terrains(args.terrains)
@@ -141,7 +143,7 @@ def _command_play(args: argparse.Namespace) -> None:
         raise MorphbenchError("Nothing to write: give --out video.mp4 and/or --snapshots frames.png.")
     video = _checked_output_path(args.out, (".mp4",), "--out")
     snapshots = _checked_output_path(args.snapshots, (".png",), "--snapshots")
-    from morphbench.evaluate.protocol import parse_terrains
+    from morphbench.terrain.generators import parse_terrains
 
     kinds = parse_terrains(args.terrain)
     if len(kinds) != 1:
@@ -156,6 +158,60 @@ def _command_play(args: argparse.Namespace) -> None:
     if snapshots is not None:
         write_snapshots(frames, snapshots)
         print(f"wrote {snapshots}")
+
+
+def _sweep_spec(args: argparse.Namespace):
+    """The sweep asked for: a TOML file, --strokes/--seeds/--preset, or (neither) the one already in --out."""
+    from morphbench.sweep import spec as sweep_spec
+    from morphbench.sweep.runner import SWEEP_FILE
+    from morphbench.train.config import parse_setting
+
+    flags = {"--seeds": args.seeds, "--preset": args.preset, "--set": args.set or None, "--terrains": args.terrains,
+             "--eval-runs": args.eval_runs, "--eval-duration": args.eval_duration}
+    given = [flag for flag, value in flags.items() if value is not None]
+    if args.sweep_file is not None:
+        if args.strokes is not None or given:
+            raise MorphbenchError(f"Give either a sweep file or --strokes and options, not both ({', '.join(given or ['--strokes'])}).")
+        return sweep_spec.load(args.sweep_file)
+    if args.strokes is None:
+        existing = Path(args.out) / SWEEP_FILE
+        if existing.exists() and not given:
+            return sweep_spec.load(existing)
+        raise MorphbenchError("Give a sweep file (sweeps/*.toml) or --strokes, e.g. --strokes 0,0.15.")
+    defaults = sweep_spec.EvaluationSpec()
+    protocol = sweep_spec.EvaluationSpec(
+        terrains=args.terrains or defaults.terrains,
+        runs=int(parse_number(args.eval_runs, "number of evaluation runs")) if args.eval_runs else defaults.runs,
+        duration_s=parse_number(args.eval_duration, "evaluation duration") if args.eval_duration else defaults.duration_s)
+    settings = tuple(sorted(parse_setting(text) for text in args.set or ()))
+    return sweep_spec.SweepSpec(
+        strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float),
+        seeds=sweep_spec.parse_list(args.seeds or "0", "seeds", int),
+        preset=args.preset or "quick", settings=settings, backend=args.backend, evaluation=protocol)
+
+
+def _command_sweep(args: argparse.Namespace) -> int:
+    from morphbench.sweep.runner import run_sweep
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise MorphbenchError(f"The sweep directory {args.out!r} exists and is not a folder.")
+    jobs = int(parse_number(args.jobs, "number of jobs")) if args.jobs is not None else None
+    rows = run_sweep(_sweep_spec(args), out, jobs=jobs, executor=args.executor)
+    failed = [row["run"] for row in rows if row["state"] != "done"]
+    if failed:
+        print(f"{len(failed)} run(s) did not finish ({', '.join(failed)}); see {out / 'status.csv'} and each "
+              f"run's log.txt. Rerun the same command to retry them.")
+        return EXIT_RUNS_FAILED
+    print(f"done: {out}  (next: morphbench report {out})")
+    return 0
+
+
+def _command_report(args: argparse.Namespace) -> None:
+    from morphbench.report import write_report
+
+    index = write_report(Path(args.sweep_dir), allow_mixed_recipes=args.allow_mixed_recipes)
+    print(f"wrote {index}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -260,6 +316,46 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
     play.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
     play.set_defaults(handler=_command_play)
+
+    sweep = commands.add_parser(
+        "sweep",
+        help="train and evaluate every (stroke, seed) of a sweep; rerun to resume",
+        description=(
+            "Train every stroke × seed with one recipe, then evaluate each with one protocol. Each run "
+            "lives in DIR/runs/<stroke>-s<seed>/; DIR/sweep.toml records what was asked and DIR/status.csv "
+            "where every run stands. Rerunning the same command skips finished runs, resumes interrupted "
+            "ones from their checkpoint and retries failed ones; `morphbench sweep --out DIR` alone "
+            "resumes the sweep in DIR."
+        ),
+    )
+    sweep.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml")
+    sweep.add_argument("--strokes", metavar="M1,M2", help="prismatic strokes in metres, e.g. 0,0.15")
+    sweep.add_argument("--seeds", metavar="S1,S2", help="training seeds (default 0)")
+    sweep.add_argument("--preset", choices=("paper", "quick", "smoke"), help="the recipe's size (default quick)")
+    sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)")
+    sweep.add_argument("--terrains", metavar="K1,K2", help="evaluation terrains (default all)")
+    sweep.add_argument("--eval-runs", metavar="N", help="evaluation runs per terrain (default 5)")
+    sweep.add_argument("--eval-duration", metavar="S", help="seconds per evaluation run (default 20)")
+    sweep.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
+    sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep directory")
+    sweep.add_argument("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)")
+    sweep.add_argument("--executor", default="local", choices=("local", "ray"),
+                       help="local child processes (default) or Ray tasks (RAY_ADDRESS or a local Ray)")
+    sweep.set_defaults(handler=_command_sweep)
+
+    report = commands.add_parser(
+        "report",
+        help="figures, the CoT table and an index.html page from a sweep directory",
+        description=(
+            "Read every run of a sweep (finished or not) and write DIR/report/: the paper's figures as "
+            "PNG and PDF, the CoT table as CSV, Markdown and LaTeX, paired comparisons against stroke 0, "
+            "the CoT-vs-stroke curves and index.html. Runs trained with different recipes are refused."
+        ),
+    )
+    report.add_argument("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep")
+    report.add_argument("--allow-mixed-recipes", action="store_true",
+                        help="compare runs even if their recipe hashes differ (the page says so)")
+    report.set_defaults(handler=_command_report)
     return parser
 
 
@@ -267,11 +363,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        args.handler(args)
+        return args.handler(args) or 0
     except MorphbenchError as error:
         sys.stderr.write(f"morphbench {args.command}: error: {error}\n")
         return EXIT_BAD_INPUT
-    return 0
 
 
 if __name__ == "__main__":

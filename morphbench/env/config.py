@@ -13,6 +13,9 @@ from typing import Any
 
 from morphbench.errors import MorphbenchError
 
+BACKENDS = ("auto", "mjx", "mujoco")
+"""Physics engines of the task: MJX, MuJoCo C, or auto (MJX on a GPU, else MuJoCo C)."""
+
 
 @dataclasses.dataclass(frozen=True)
 class CommandConfig:

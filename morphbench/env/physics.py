@@ -29,9 +29,9 @@ import mujoco
 import numpy as np
 from mujoco import mjx, rollout
 
+from morphbench.env.config import BACKENDS
 from morphbench.errors import MorphbenchError
 
-BACKENDS = ("auto", "mjx", "mujoco")
 _START_TIME_S = 1.0  # any positive time: MuJoCo C's silent reset on a blow-up sets it back to 0
 
 

@@ -51,17 +51,6 @@ def evaluation_commands(seed: int, runs: int, ranges: CommandConfig = CommandCon
     return commands
 
 
-def parse_terrains(text: str) -> tuple[str, ...]:
-    kinds = EVALUATION_KINDS if text == "all" else tuple(k.strip() for k in text.split(",") if k.strip())
-    unknown = [k for k in kinds if k not in EVALUATION_KINDS]
-    if unknown or not kinds:
-        raise MorphbenchError(
-            f"Unknown evaluation terrain {', '.join(unknown) or repr(text)}; choose 'all' or some of "
-            f"{', '.join(EVALUATION_KINDS)}."
-        )
-    return kinds
-
-
 @functools.lru_cache(maxsize=16)
 def evaluation_env(stroke_m: float, kind: str, seed: int, runs: int):
     """The env and its compiled functions for one terrain (cached: compiling takes seconds)."""

@@ -273,3 +273,15 @@ _GENERATORS: dict[type, Callable[..., np.ndarray]] = {
     RandomObstacles: _random_obstacles,
     Wavy: _wavy,
 }
+
+
+def parse_terrains(text: str) -> tuple[str, ...]:
+    """'all' or a comma list of evaluation terrains → their kinds, checked."""
+    kinds = EVALUATION_KINDS if text == "all" else tuple(k.strip() for k in text.split(",") if k.strip())
+    unknown = [k for k in kinds if k not in EVALUATION_KINDS]
+    if unknown or not kinds:
+        raise MorphbenchError(
+            f"Unknown evaluation terrain {', '.join(unknown) or repr(text)}; choose 'all' or some of "
+            f"{', '.join(EVALUATION_KINDS)}."
+        )
+    return kinds

@@ -1,0 +1,12 @@
+"""Pure functions from a sweep's tidy tables to figures and tables (installed as `morphbench.analysis`).
+
+Every function takes pandas DataFrames (see `morphbench.results` for their columns) and returns a
+DataFrame, a string or a matplotlib Figure; none reads or writes files.
+
+    stats      mean and 95% confidence intervals (scipy's Student t)
+    cot        the CoT table (Table II), paired differences against stroke 0, Markdown and LaTeX
+    curves     training curves over seeds (Figs. 4 and 5)
+    tracking   commanded vs measured vx, vy and base height (Figs. 8-10)
+    codesign   CoT and its paired difference against the prismatic stroke, per terrain
+    style      terrain names, stroke labels and colours shared by every figure
+"""

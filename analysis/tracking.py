@@ -1,0 +1,63 @@
+"""Commanded against measured base motion during evaluation (Figs. 8-10), and tracking errors.
+
+Input: the tidy tracking table of a sweep, one row per (run, terrain, evaluation run, time step),
+with the columns stroke_m, seed, terrain, run, t, cmd_vx, cmd_vy, cmd_wz, vx, vy, wz,
+base_height and desired_height.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from morphbench.analysis.style import ordered_terrains, panel_grid, stroke_colours, stroke_label, terrain_label
+
+QUANTITIES = {
+    # measured column: (target column, axis label)
+    "vx": ("cmd_vx", "base vx [m/s]"),
+    "vy": ("cmd_vy", "base vy [m/s]"),
+    "wz": ("cmd_wz", "yaw rate [rad/s]"),
+    "base_height": ("desired_height", "base height [m]"),
+}
+ERROR_COLUMNS = ["terrain", "stroke_m", "rms_vx", "rms_vy", "rms_wz", "rms_height", "samples"]
+
+
+def plot_tracking(tracking: pd.DataFrame, quantity: str, seed: int | None = None, run: int = 0):
+    """One panel per terrain: the target (dashed) and each stroke's measured value over time, for one
+    training seed (the lowest by default) and one evaluation run; every stroke got the same commands."""
+    target, label = QUANTITIES[quantity]
+    seed = int(tracking["seed"].min()) if seed is None else seed
+    chosen = tracking[(tracking["seed"] == seed) & (tracking["run"] == run)]
+    strokes = sorted(tracking["stroke_m"].unique())
+    colours = stroke_colours(strokes)
+    terrains = ordered_terrains(chosen["terrain"].unique())
+    figure, axes = panel_grid(len(terrains))
+    for ax, terrain in zip(axes, terrains):
+        part = chosen[chosen["terrain"] == terrain]
+        longest = part.loc[part.groupby("stroke_m")["t"].transform("size").idxmax()]["stroke_m"]
+        reference = part[part["stroke_m"] == longest]  # the run that lasted longest carries the whole command
+        ax.plot(reference["t"], reference[target], color="0.4", linestyle="--", linewidth=1.2, label="commanded")
+        for stroke in strokes:
+            series = part[part["stroke_m"] == stroke]
+            if not series.empty:
+                ax.plot(series["t"], series[quantity], color=colours[stroke], linewidth=1.0, label=stroke_label(stroke))
+        ax.set_title(terrain_label(terrain))
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    if terrains:
+        axes[0].legend(fontsize=7)
+    figure.suptitle(f"training seed {seed}, evaluation run {run}", fontsize=9)
+    return figure
+
+
+def tracking_errors(tracking: pd.DataFrame) -> pd.DataFrame:
+    """Root-mean-square tracking error per terrain and stroke, over every seed, run and step."""
+    rows = []
+    for (terrain, stroke), part in tracking.groupby(["terrain", "stroke_m"]):
+        def rms(measured: str) -> float:
+            return float(np.sqrt(np.mean((part[measured] - part[QUANTITIES[measured][0]]) ** 2)))
+
+        rows.append({"terrain": terrain, "stroke_m": float(stroke), "rms_vx": rms("vx"), "rms_vy": rms("vy"),
+                     "rms_wz": rms("wz"), "rms_height": rms("base_height"), "samples": len(part)})
+    return pd.DataFrame(rows, columns=ERROR_COLUMNS)

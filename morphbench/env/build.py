@@ -1,0 +1,79 @@
+"""Building the locomotion task: `make_env` (a Brax Env on MJX or MuJoCo C) and its terrain."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from brax.envs.wrappers.training import VmapWrapper
+
+from morphbench.env.config import TaskConfig, apply_overrides
+from morphbench.env.locomotion import LocomotionEnv, PhysicsState
+from morphbench.env.physics import VariantPool, make_backend, resolve_backend
+from morphbench.env.scene import SceneLayout, build_task_model
+from morphbench.errors import MorphbenchError
+from morphbench.model import ModelConfig
+from morphbench.morphology import Morphology
+from morphbench.terrain import generators
+from morphbench.terrain.maps import TerrainMap, evaluation_map, tiling_map, training_map
+
+__all__ = ["LocomotionEnv", "PhysicsState", "TaskConfig", "make_env", "make_terrain", "wrap_for_training"]
+
+
+def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
+    """'curriculum' | KIND | 'eval:KIND' → the map, and whether the curriculum drives it."""
+    if terrain == "curriculum":
+        return training_map(seed=config.terrain_seed), True
+    if terrain.startswith("eval:"):
+        return evaluation_map(terrain.removeprefix("eval:"), seed=config.terrain_seed), False
+    generators.check_kind(terrain)
+    generators.check_level(config.terrain_level)
+    level = None if terrain == "flat" else config.terrain_level  # flat ground has no difficulty
+    return tiling_map(terrain, level, seed=config.terrain_seed), False
+
+
+def make_env(
+    stroke_m: float,
+    terrain: str = "curriculum",
+    backend: str = "auto",
+    seed: int = 0,
+    *,
+    morphology: Morphology | None = None,
+    threads: int | None = None,
+    **overrides: Any,
+) -> LocomotionEnv:
+    """The locomotion task for Spot with the given prismatic stroke.
+
+    terrain: 'curriculum' (the paper's training map), a kind such as 'stairs_up' (a 5 × 5 tiling
+    at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx' or 'mujoco'.
+    seed: draws the randomised worlds. overrides: TaskConfig fields, dotted for sections
+    (e.g. `**{"noise.enabled": False}`).
+    """
+    config = apply_overrides(TaskConfig(), overrides)
+    morphology = morphology or Morphology(stroke_m)
+    if morphology.stroke_m != stroke_m:
+        raise MorphbenchError("stroke_m and morphology.stroke_m disagree.")
+    terrain_map, curriculum = make_terrain(terrain, config)
+    model_config = ModelConfig()
+    model = build_task_model(morphology, terrain_map, model_config)
+    layout = SceneLayout.from_model(
+        model, morphology, config.action_scale_rad, config.slide_action_scale_fraction, model_config
+    )
+    r = config.randomization
+    pool = (
+        VariantPool.sample(model, layout.base_body, r.variants, r.friction, r.base_mass_delta_kg, seed)
+        if r.enabled
+        else VariantPool.nominal(model, layout.base_body, layout.terrain_geom)
+    )
+    physics = make_backend(
+        resolve_backend(backend), model, pool, config.substeps(layout.physics_dt_s),
+        layout.base_body, layout.terrain_geom, threads,
+    )
+    return LocomotionEnv(layout, terrain_map, physics, config, model.key_qpos[0], len(pool), curriculum)
+
+
+def wrap_for_training(env: LocomotionEnv, episode_length: int | None = None, action_repeat: int = 1,
+                      randomization_fn: Any = None) -> VmapWrapper:
+    """The `wrap_env_fn` for Brax's ppo.train: vmap only, since the env resets itself."""
+    if action_repeat != 1 or randomization_fn is not None:
+        raise MorphbenchError("The locomotion env repeats no actions and randomises itself.")
+    return VmapWrapper(env)

@@ -1,0 +1,290 @@
+"""`morphbench report DIR`: every figure and table of a sweep, and a page that shows them.
+
+    DIR/report/index.html            the page: what ran (config, training budget), what is missing, all results
+    DIR/report/<artefact>.png|.pdf   each figure
+    DIR/report/table2_cot.csv|.md|.tex, paired_cot.csv, tracking_errors.csv, runs.csv
+
+Each artefact has one function here; `paper_figures/<artefact>.py DIR` calls the same one, so the
+report and the paper's figures can never disagree.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import html
+import json
+from pathlib import Path
+from typing import Callable
+
+import pandas as pd
+
+from morphbench.errors import MorphbenchError
+from morphbench.files import write_atomically, write_text_atomically
+from morphbench.results import SweepResults, check_recipes, load_sweep
+
+REPORT_DIR = "report"
+
+
+@dataclasses.dataclass(frozen=True)
+class Artefact:
+    title: str
+    make: Callable[[SweepResults | None, Path], list[Path]]
+    """Writes its files into the folder and returns them; raises Unavailable when the data is missing."""
+    needs_sweep: bool = True
+
+
+class Unavailable(Exception):
+    """The sweep does not (yet) hold what this artefact needs."""
+
+
+def save_figure(figure, stem: Path) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for suffix in (".png", ".pdf"):
+        path = stem.with_suffix(suffix)
+        write_atomically(path, lambda tmp: figure.savefig(tmp, dpi=150))
+        paths.append(path)
+    plt.close(figure)
+    return paths
+
+
+def _need(frame: pd.DataFrame, what: str) -> pd.DataFrame:
+    if frame.empty:
+        raise Unavailable(f"no run has {what} yet")
+    return frame
+
+
+def _fig2(results: SweepResults | None, out: Path) -> list[Path]:
+    from morphbench.terrain.render import characteristic_terrains_figure
+
+    return save_figure(characteristic_terrains_figure(seed=0), out / "fig2_terrains")
+
+
+def _fig4(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis.curves import plot_training_curves
+
+    metrics = _need(results.metrics, "training metrics")
+    figure = plot_training_curves(metrics, {"episode_reward": "Mean total reward during training"}, "episode reward")
+    return save_figure(figure, out / "fig4_reward")
+
+
+def _fig5(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis.curves import plot_training_curves
+
+    metrics = _need(results.metrics, "training metrics")
+    figure = plot_training_curves(
+        metrics, {"tracking_lin_vel": "Linear velocity tracking (x, y)", "tracking_ang_vel": "Yaw rate tracking"},
+        "tracking reward (1 = perfect)")
+    return save_figure(figure, out / "fig5_tracking_reward")
+
+
+def _tracking_figure(quantity: str, stem: str) -> Callable[[SweepResults, Path], list[Path]]:
+    def make(results: SweepResults, out: Path) -> list[Path]:
+        from morphbench.analysis.tracking import plot_tracking
+
+        return save_figure(plot_tracking(_need(results.tracking, "an evaluation"), quantity), out / stem)
+
+    return make
+
+
+def _table2(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis import cot
+
+    table = cot.cot_table(_need(results.cot, "an evaluation"))
+    protocol = results.spec.evaluation
+    caption = (f"Average Cost of Transport from {protocol.runs} {protocol.duration_s:g} s runs per training seed "
+               f"({len(results.spec.seeds)} seed{'s' * (len(results.spec.seeds) > 1)}), mean ± 95% interval")
+    paths = [out / "table2_cot.csv", out / "table2_cot.md", out / "table2_cot.tex"]
+    write_atomically(paths[0], lambda tmp: table.to_csv(tmp, index=False))
+    write_text_atomically(paths[1], cot.to_markdown(table))
+    write_text_atomically(paths[2], cot.to_latex(table, caption))
+    return paths
+
+
+def _paired(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis import cot
+    from morphbench.analysis.codesign import plot_paired_differences
+
+    frame = _need(results.cot, "an evaluation")
+    if not (frame["stroke_m"] == 0).any() or frame["stroke_m"].nunique() < 2:
+        raise Unavailable("paired comparisons need evaluated runs of stroke 0 and of another stroke")
+    paired = cot.paired_differences(frame)
+    path = out / "paired_cot.csv"
+    write_atomically(path, lambda tmp: paired.to_csv(tmp, index=False))
+    return [path, *save_figure(plot_paired_differences(paired), out / "paired_cot")]
+
+
+def _codesign(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis import cot
+    from morphbench.analysis.codesign import plot_cot_vs_stroke
+
+    return save_figure(plot_cot_vs_stroke(cot.cot_table(_need(results.cot, "an evaluation"))),
+                       out / "codesign_cot_vs_stroke")
+
+
+def _tracking_errors(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis.tracking import tracking_errors
+
+    errors = tracking_errors(_need(results.tracking, "an evaluation"))
+    path = out / "tracking_errors.csv"
+    write_atomically(path, lambda tmp: errors.to_csv(tmp, index=False))
+    return [path]
+
+
+ARTEFACTS: dict[str, Artefact] = {
+    "fig2_terrains": Artefact("Fig. 2: the characteristic terrains", _fig2, needs_sweep=False),
+    "fig4_reward": Artefact("Fig. 4: mean total reward during training", _fig4),
+    "fig5_tracking_reward": Artefact("Fig. 5: mean velocity-tracking rewards during training", _fig5),
+    "fig8_vx": Artefact("Fig. 8: measured and commanded base velocity in x", _tracking_figure("vx", "fig8_vx")),
+    "fig9_vy": Artefact("Fig. 9: measured and commanded base velocity in y", _tracking_figure("vy", "fig9_vy")),
+    "fig10_height": Artefact("Fig. 10: measured and desired base height",
+                             _tracking_figure("base_height", "fig10_height")),
+    "table2_cot": Artefact("Table II: Cost of Transport per terrain", _table2),
+    "paired_cot": Artefact("Paired CoT difference against plain Spot (same seeds and commands)", _paired),
+    "codesign_cot_vs_stroke": Artefact("Cost of Transport against the prismatic stroke", _codesign),
+    "tracking_errors": Artefact("RMS tracking errors during evaluation", _tracking_errors),
+}
+
+
+def write_artefact(name: str, sweep_dir: str | Path, allow_mixed_recipes: bool = False) -> list[Path]:
+    """One artefact into DIR/report/ (what `paper_figures/<name>.py DIR` runs)."""
+    artefact = ARTEFACTS[name]
+    results = None
+    if artefact.needs_sweep:
+        results = load_sweep(sweep_dir)
+        check_recipes(results, allow_mixed_recipes)
+    elif not Path(sweep_dir).is_dir():
+        raise MorphbenchError(f"{str(sweep_dir)!r} is not a folder.")
+    out = Path(sweep_dir) / REPORT_DIR
+    out.mkdir(exist_ok=True)
+    try:
+        return artefact.make(results, out)
+    except Unavailable as reason:
+        raise MorphbenchError(f"Cannot make {name}: {reason}.") from None
+
+
+def artefact_script(name: str, argv: list[str]) -> int:
+    """The body of every `paper_figures/<name>.py DIR [--allow-mixed-recipes]`."""
+    import sys
+
+    options = [a for a in argv if a.startswith("--")]
+    positional = [a for a in argv if not a.startswith("--")]
+    if len(positional) != 1 or set(options) - {"--allow-mixed-recipes"}:
+        sys.stderr.write(f"usage: python paper_figures/{name}.py SWEEP_DIR [--allow-mixed-recipes]\n"
+                         f"  {ARTEFACTS[name].title}, written into SWEEP_DIR/{REPORT_DIR}/\n")
+        return 2
+    try:
+        paths = write_artefact(name, positional[0], allow_mixed_recipes="--allow-mixed-recipes" in options)
+    except MorphbenchError as error:
+        sys.stderr.write(f"{name}: error: {error}\n")
+        return 2
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
+def write_report(sweep_dir: str | Path, allow_mixed_recipes: bool = False,
+                 print_fn: Callable[[str], None] = print) -> Path:
+    results = load_sweep(sweep_dir)
+    hashes = check_recipes(results, allow_mixed_recipes)
+    out = results.directory / REPORT_DIR
+    out.mkdir(exist_ok=True)
+    made, skipped = {}, {}
+    for name, artefact in ARTEFACTS.items():
+        try:
+            made[name] = artefact.make(results, out)
+            print_fn(f"{name:<24} {', '.join(p.name for p in made[name])}")
+        except Unavailable as reason:
+            skipped[name] = str(reason)
+            print_fn(f"{name:<24} skipped: {reason}")
+    write_atomically(out / "runs.csv", lambda tmp: results.runs.to_csv(tmp, index=False))
+    for line in results.missing:
+        print_fn(f"missing: {line}")
+    index = out / "index.html"
+    write_text_atomically(index, _page(results, made, skipped, hashes))
+    return index
+
+
+# --- the page ---------------------------------------------------------------------------------
+
+def _budget(results: SweepResults) -> str:
+    from morphbench.train.config import PRESETS
+
+    config = results.spec.train_config()
+    paper = PRESETS["paper"]
+    text = (f"preset <b>{html.escape(config.preset)}</b>: {config.iterations:,} iterations × "
+            f"{config.ppo.env_steps_per_iteration:,} env steps = <b>{config.num_timesteps / 1e6:.1f} M env steps "
+            f"per run</b>, {config.ppo.num_envs:,} robots, terrain {html.escape(config.terrain)}")
+    if config.num_timesteps < paper.num_timesteps or config.terrain != paper.terrain:
+        text = (f'<div class="warn">This is <b>not</b> the paper\'s training budget. {text}; the paper\'s recipe is '
+                f"{paper.iterations:,} iterations × {paper.ppo.env_steps_per_iteration:,} = "
+                f"{paper.num_timesteps / 1e6:.1f} M env steps on the {paper.terrain} terrains.</div>")
+    return text
+
+
+def _table_html(frame: pd.DataFrame, index: bool = False) -> str:
+    return frame.to_html(index=index, border=0, classes="data", na_rep="—", float_format=lambda v: f"{v:.3g}")
+
+
+def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str, str], hashes: list[str]) -> str:
+    from morphbench.analysis.cot import cot_table, wide_table
+
+    spec = results.spec
+    title = f"morphbench report: {results.directory.resolve().name}"
+    parts = [f"<h1>{html.escape(title)}</h1>",
+             f"<p>Generated {datetime.datetime.now().isoformat(timespec='seconds')} from "
+             f"<code>{html.escape(str(results.directory.resolve()))}</code>.</p>",
+             f"<p>{_budget(results)}</p>",
+             f"<p>Strokes {', '.join(f'{s:g} m' for s in spec.strokes_m)}; training seeds "
+             f"{', '.join(map(str, spec.seeds))}; evaluation: {html.escape(spec.evaluation.terrains)} terrains, "
+             f"{spec.evaluation.runs} runs of {spec.evaluation.duration_s:g} s, command seed {spec.evaluation.seed}. "
+             f"Recipe hash{'es' if len(hashes) > 1 else ''}: {html.escape(', '.join(hashes) or 'none yet')}.</p>"]
+    if len(hashes) > 1:
+        parts.append('<div class="warn">The runs were trained with <b>different recipes</b> (reported because '
+                     '--allow-mixed-recipes was given): differences may come from the recipe, not the body.</div>')
+    if results.missing:
+        parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
+                     "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")
+    parts.append("<h2>Runs</h2>" + _table_html(results.runs))
+    if not results.cot.empty:
+        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot)), index=True)
+                     + "<p>Mean ± half-width of the 95% Student-t interval over every training seed and evaluation "
+                       "run that stood; fallen runs are counted, not averaged. Files: "
+                       '<a href="table2_cot.csv">CSV</a>, <a href="table2_cot.md">Markdown</a>, '
+                       '<a href="table2_cot.tex">LaTeX</a>.</p>')
+    paired_path = results.directory / REPORT_DIR / "paired_cot.csv"
+    if "paired_cot" in made:
+        parts.append("<h2>Paired differences against plain Spot</h2>" + _table_html(pd.read_csv(paired_path))
+                     + "<p>CoT(stroke) − CoT(0) on the same training seed, commands and run; negative favours the "
+                       "prismatic joint.</p>")
+    if "tracking_errors" in made:
+        parts.append("<h2>Tracking errors (RMS)</h2>" + _table_html(pd.read_csv(made["tracking_errors"][0])))
+    for name, paths in made.items():
+        pngs = [p for p in paths if p.suffix == ".png"]
+        if pngs:
+            parts.append(f"<h2>{html.escape(ARTEFACTS[name].title)}</h2>"
+                         f'<a href="{pngs[0].name[:-4]}.pdf"><img src="{pngs[0].name}" alt="{name}"></a>')
+    if skipped:
+        parts.append("<h2>Not made</h2><ul>" + "".join(
+            f"<li>{html.escape(ARTEFACTS[n].title)}: {html.escape(r)}</li>" for n, r in skipped.items()) + "</ul>")
+    parts.append(f"<h2>sweep.toml</h2><pre>{html.escape((results.directory / 'sweep.toml').read_text())}</pre>")
+    provenance = _provenance(results)
+    if provenance:
+        parts.append(f"<h2>Provenance (first run)</h2><pre>{html.escape(provenance)}</pre>")
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+             "img{max-width:100%}table.data{border-collapse:collapse;font-size:90%}"
+             "table.data td,table.data th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+             ".warn{background:#fff3cd;border:1px solid #e0c060;padding:.6em;margin:1em 0}pre{background:#f6f6f6;padding:.6em}")
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+            f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
+
+
+def _provenance(results: SweepResults) -> str:
+    for name in results.runs["run_name"]:
+        path = results.directory / "runs" / name / "config.json"
+        if path.exists():
+            record = json.loads(path.read_text())
+            return json.dumps({k: record.get(k) for k in ("code", "libraries", "device", "backend")}, indent=2)
+    return ""

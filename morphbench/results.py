@@ -1,0 +1,98 @@
+"""A sweep directory read back as tidy tables (one observation per row), for `morphbench.analysis`.
+
+    runs      one row per run of the sweep: run_name, stroke_m, seed, state, recipe_hash, preset,
+              iterations, iterations_done, env_steps_done, train_wall_s, error
+    metrics   one row per (run, training iteration): run_name, stroke_m, seed + metrics.csv's columns
+    cot       one row per (run, terrain, evaluation run): run_name, stroke_m, seed (training),
+              eval_seed (commands), terrain, run (evaluation run), cot, mean_speed_mps, distance_m,
+              fell, duration_s
+    tracking  one row per (run, terrain, evaluation run, step): run_name, stroke_m, seed, eval_seed
+              + tracking.parquet's columns (t, cmd_vx, vx, ..., base_height, desired_height)
+
+Runs that have not finished still contribute what they have (their training curve so far); the
+`missing` list says, in words, what the tables lack.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from morphbench.errors import MorphbenchError
+from morphbench.sweep import spec as sweep_spec
+from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
+
+RUN_COLUMNS = ["run_name", "stroke_m", "seed", "state", "recipe_hash", "preset", "iterations", "iterations_done",
+               "env_steps_done", "num_timesteps", "train_wall_s", "error"]
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepResults:
+    directory: Path
+    spec: sweep_spec.SweepSpec
+    runs: pd.DataFrame
+    metrics: pd.DataFrame
+    cot: pd.DataFrame
+    tracking: pd.DataFrame
+    missing: tuple[str, ...]
+
+
+def load_sweep(directory: str | Path) -> SweepResults:
+    directory = Path(directory)
+    if not (directory / SWEEP_FILE).is_file():
+        raise MorphbenchError(f"{str(directory)!r} is not a sweep directory (no {SWEEP_FILE}).")
+    spec = sweep_spec.load(directory / SWEEP_FILE)
+    iterations = spec.train_config().iterations
+    run_rows, metrics, cot, tracking, missing = [], [], [], [], []
+    for run in runs_of(spec, directory):
+        status = run_status(run, iterations)
+        config_path = run.directory / "config.json"
+        config = json.loads(config_path.read_text()) if config_path.exists() else {}
+        keys = {"run_name": run.name, "stroke_m": run.stroke_m, "seed": run.seed}
+        metrics_path = run.directory / "metrics.csv"
+        frame = pd.read_csv(metrics_path) if metrics_path.exists() and status["iterations_done"] else None
+        if frame is not None:
+            metrics.append(frame.assign(**keys))
+        run_rows.append({**keys, "state": status["state"], "recipe_hash": config.get("recipe_hash"),
+                         "preset": config.get("preset"), "iterations": iterations,
+                         "iterations_done": status["iterations_done"],
+                         "env_steps_done": int(frame["env_steps"].iloc[-1]) if frame is not None else 0,
+                         "num_timesteps": config.get("num_timesteps"),
+                         "train_wall_s": float(frame["wall_s"].iloc[-1]) if frame is not None else 0.0,
+                         "error": status["error"]})
+        eval_dir = run.directory / "eval"
+        if status["state"] == "done" and (eval_dir / "cot.csv").exists():
+            # cot.csv's seed is the command seed; here `seed` is the training seed.
+            rows = pd.read_csv(eval_dir / "cot.csv").rename(columns={"seed": "eval_seed"}).assign(**keys)
+            cot.append(rows)
+            eval_seed = json.loads((eval_dir / "protocol.json").read_text())["seed"]
+            tracking.append(pd.read_parquet(eval_dir / "tracking.parquet").assign(**keys, eval_seed=eval_seed))
+        else:
+            detail = f": {status['error']}" if status["error"] else ""
+            missing.append(f"{run.name} is {status['state']} ({status['iterations_done']}/{iterations} iterations)"
+                           f"{detail}; it has no evaluation yet")
+    extra = sorted(p.name for p in (directory / RUNS_DIR).glob("*") if p.is_dir()
+                   and p.name not in {r["run_name"] for r in run_rows})
+    if extra:
+        missing.append(f"run directories not in {SWEEP_FILE} were ignored: {', '.join(extra)}")
+    return SweepResults(
+        directory=directory, spec=spec, runs=pd.DataFrame(run_rows, columns=RUN_COLUMNS),
+        metrics=pd.concat(metrics, ignore_index=True) if metrics else pd.DataFrame(),
+        cot=pd.concat(cot, ignore_index=True) if cot else pd.DataFrame(),
+        tracking=pd.concat(tracking, ignore_index=True) if tracking else pd.DataFrame(),
+        missing=tuple(missing),
+    )
+
+
+def check_recipes(results: SweepResults, allow_mixed: bool = False) -> list[str]:
+    """The recipe hashes of the runs; more than one is refused unless allowed (then returned to report)."""
+    hashes = sorted(h for h in results.runs["recipe_hash"].dropna().unique())
+    if len(hashes) > 1 and not allow_mixed:
+        by_hash = {h: list(results.runs.loc[results.runs["recipe_hash"] == h, "run_name"]) for h in hashes}
+        listing = "; ".join(f"{h}: {', '.join(names)}" for h, names in by_hash.items())
+        raise MorphbenchError(f"The runs were trained with different recipes ({listing}), so their CoT is not "
+                              f"comparable; pass --allow-mixed-recipes to report them anyway.")
+    return hashes

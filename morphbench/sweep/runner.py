@@ -1,0 +1,198 @@
+"""`morphbench sweep`: every (stroke, seed) of a sweep trained and evaluated, resumably.
+
+    DIR/sweep.toml            what was asked, every default spelled out; a different sweep is refused
+    DIR/status.csv            one row per run: state, progress, wall time, error (rewritten as runs change)
+    DIR/runs/<stroke>-s<seed>/  one run directory each (see `morphbench.sweep.worker`)
+
+Rerunning the same command skips finished runs (DONE), resumes interrupted ones from their last
+checkpoint and retries failed ones. Every file is written atomically, so a kill at any moment
+loses at most the iterations since a run's last checkpoint.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import fcntl
+import functools
+import json
+import math
+import time
+from pathlib import Path
+from typing import Callable
+
+from morphbench.errors import MorphbenchError
+from morphbench.files import write_atomically, write_text_atomically
+from morphbench.sweep import spec as sweep_spec
+from morphbench.sweep.spec import SweepSpec, run_name
+from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
+
+SWEEP_FILE, STATUS_FILE, RUNS_DIR, SWEEP_LOCK = "sweep.toml", "status.csv", "runs", ".sweep.lock"
+STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error"]
+EXECUTORS = ("local", "ray")
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    name: str
+    stroke_m: float
+    seed: int
+    directory: Path
+
+
+def runs_of(spec: SweepSpec, out_dir: Path) -> list[Run]:
+    return [Run(run_name(stroke, seed), stroke, seed, out_dir / RUNS_DIR / run_name(stroke, seed))
+            for stroke, seed in spec.runs()]
+
+
+def lock_sweep(out_dir: Path):
+    """One sweep process per directory: a second one would train the same runs twice."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    handle = (out_dir / SWEEP_LOCK).open("w")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.close()
+        raise MorphbenchError(f"Another morphbench sweep is running in {str(out_dir)!r}.") from None
+    return handle
+
+
+def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
+    """Write sweep.toml and each run.json, or check that DIR holds this very sweep."""
+    from morphbench.train.config import recipe_hash
+
+    existing = out_dir / SWEEP_FILE
+    if existing.exists():
+        previous = sweep_spec.load(existing)
+        changes = sweep_spec.differences(previous, spec)
+        if changes:
+            raise MorphbenchError(
+                f"{str(out_dir)!r} holds a different sweep ({'; '.join(changes)}). Rerun it as it was "
+                f"(`morphbench sweep --out {out_dir}` resumes it) or choose another --out.")
+    config = spec.train_config()
+    header = (f"morphbench sweep: {len(spec.runs())} runs, preset {spec.preset}, recipe {recipe_hash(config)}, "
+              f"{config.num_timesteps:,} env steps per run")
+    if not existing.exists():
+        write_text_atomically(existing, sweep_spec.to_toml(spec, header))
+    runs = runs_of(spec, out_dir)
+    for run in runs:
+        run.directory.mkdir(parents=True, exist_ok=True)
+        record = {"name": run.name, "stroke_m": run.stroke_m, "seed": run.seed, "preset": spec.preset,
+                  "settings": [list(kv) for kv in spec.settings], "backend": spec.backend,
+                  "recipe_hash": recipe_hash(config), "iterations": config.iterations,
+                  "evaluation": dataclasses.asdict(spec.evaluation)}
+        path = run.directory / RUN_FILE
+        if not path.exists():
+            write_text_atomically(path, json.dumps(record, indent=2))
+    return runs
+
+
+def _iterations_done(run_dir: Path) -> int:
+    path = run_dir / "metrics.csv"
+    if not path.exists():
+        return 0
+    with path.open() as handle:
+        return max(sum(1 for _ in handle) - 1, 0)
+
+
+def run_status(run: Run, iterations: int, running: set[str] = frozenset()) -> dict:
+    done, failed = read_marker(run.directory / DONE), read_marker(run.directory / FAILED)
+    progress = _iterations_done(run.directory)
+    if done is not None:
+        state, marker = "done", done
+    elif run.name in running:
+        state, marker = "running", {}
+    elif failed is not None:
+        state, marker = "failed", failed
+    else:
+        state, marker = ("interrupted" if progress else "pending"), {}
+    return {"run": run.name, "stroke_m": run.stroke_m, "seed": run.seed, "state": state,
+            "iterations_done": progress, "iterations": iterations, "wall_s": marker.get("wall_s", ""),
+            "error": marker.get("error", "")}
+
+
+def write_status(out_dir: Path, rows: list[dict]) -> None:
+    def write(tmp: Path) -> None:
+        with tmp.open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, STATUS_COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+
+    write_atomically(out_dir / STATUS_FILE, write)
+
+
+def format_status(rows: list[dict]) -> str:
+    lines = [f"{'run':<10} {'state':<12} {'iterations':>11} {'wall':>8}  error"]
+    for row in rows:
+        wall = f"{float(row['wall_s']) / 60:.1f} min" if row["wall_s"] != "" else ""
+        lines.append(f"{row['run']:<10} {row['state']:<12} {row['iterations_done']:>5}/{row['iterations']:<5} "
+                     f"{wall:>8}  {row['error'][:100]}")
+    return "\n".join(lines)
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    minutes = int(round(seconds / 60))
+    return f"{minutes // 60}h{minutes % 60:02d}m" if minutes >= 60 else f"{minutes} min"
+
+
+def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, executor: str = "local",
+              print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> list[dict]:
+    """Run every unfinished run of the sweep; returns the final status rows."""
+    if executor not in EXECUTORS:
+        raise MorphbenchError(f"Unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}.")
+    if jobs is not None and jobs < 1:
+        raise MorphbenchError("--jobs must be at least 1.")
+    sweep_spec.check(spec)
+    out_dir = Path(out_dir)
+    lock = lock_sweep(out_dir)
+    try:
+        runs = prepare(spec, out_dir)
+        iterations = spec.train_config().iterations
+        running: set[str] = set()
+
+        def status() -> list[dict]:
+            rows = [run_status(run, iterations, running) for run in runs]
+            write_status(out_dir, rows)
+            return rows
+
+        rows = status()
+        todo = [run for run, row in zip(runs, rows) if row["state"] != "done"]
+        skipped = len(runs) - len(todo)
+        print_fn(f"sweep {out_dir}: {len(runs)} runs ({len(spec.strokes_m)} strokes × {len(spec.seeds)} seeds), "
+                 f"{skipped} already done, {len(todo)} to run, executor {executor}")
+        for run, row in zip(runs, rows):
+            if row["state"] == "done":
+                print_fn(f"skipping {run.name}: done")
+        started = time.perf_counter()
+        finished: list[str] = []
+
+        def on_start(run: Run) -> None:
+            running.add(run.name)
+            status()
+            print_fn(f"starting {run.name} (stroke {run.stroke_m:g} m, seed {run.seed})")
+
+        def on_finish(run: Run) -> None:
+            running.discard(run.name)
+            finished.append(run.name)
+            rows = status()
+            state = next(r for r in rows if r["run"] == run.name)
+            counts = {s: sum(r["state"] == s for r in rows) for s in ("done", "failed")}
+            # Elapsed time per finished run already folds in how many ran side by side.
+            eta = (time.perf_counter() - started) / len(finished) * (len(todo) - len(finished))
+            detail = f": {state['error']}" if state["state"] == "failed" else ""
+            print_fn(f"{run.name} {state['state']}{detail}  [sweep: {counts['done']}/{len(runs)} done, "
+                     f"{counts['failed']} failed, ETA {_duration(eta)}]")
+
+        if todo:
+            if executor == "ray":
+                from morphbench.sweep.ray_executor import run_all
+            else:
+                from morphbench.sweep.local import run_all
+            run_all(todo, jobs, on_start, on_finish, print_fn)
+        rows = status()
+        print_fn(format_status(rows))
+        return rows
+    finally:
+        lock.close()

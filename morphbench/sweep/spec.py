@@ -1,0 +1,199 @@
+"""What a sweep asks for: strokes × seeds, one training recipe, one evaluation protocol.
+
+A sweep is written down as TOML (`sweeps/*.toml`, and `DIR/sweep.toml` once it has started):
+
+    strokes_m = [0.0, 0.15]
+    seeds = [0, 1, 2]
+    preset = "quick"            # the training recipe; [train.set] changes it for every run
+    backend = "auto"
+
+    [train.set]
+    iterations = 200
+
+    [evaluation]                # the protocol of `morphbench evaluate`, identical for every run
+    terrains = "all"
+    runs = 5
+    duration_s = 20.0
+    seed = 0                    # one command seed for every run, so strokes are compared on the same commands
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from morphbench.errors import MorphbenchError
+from morphbench.morphology import Morphology
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluationSpec:
+    """The evaluation protocol (`morphbench evaluate`); defaults are the paper's."""
+
+    terrains: str = "all"
+    """'all' or a comma list of evaluation terrains."""
+    runs: int = 5
+    duration_s: float = 20.0
+    seed: int = 0
+    """Command seed, shared by every run of the sweep: paired comparisons need the same commands."""
+    checkpoint: str = "latest"
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepSpec:
+    strokes_m: tuple[float, ...]
+    seeds: tuple[int, ...] = (0,)
+    preset: str = "quick"
+    settings: tuple[tuple[str, Any], ...] = ()
+    """`--set` changes to the preset, applied to every run."""
+    backend: str = "auto"
+    evaluation: EvaluationSpec = EvaluationSpec()
+
+    def __post_init__(self) -> None:
+        if not self.strokes_m or not self.seeds:
+            raise MorphbenchError("A sweep needs at least one stroke and one seed.")
+        for stroke in self.strokes_m:
+            Morphology(stroke)  # range check with the model's own message
+        if len(set(run_name(s, 0) for s in self.strokes_m)) != len(self.strokes_m):
+            raise MorphbenchError("The sweep lists the same stroke twice (strokes are named to the millimetre).")
+        if len(set(self.seeds)) != len(self.seeds) or any(s < 0 for s in self.seeds):
+            raise MorphbenchError("Seeds must be distinct whole numbers, 0 or more.")
+
+    def runs(self) -> list[tuple[float, int]]:
+        """(stroke, seed) pairs, seed-major: every stroke of seed 0 finishes before seed 1 starts,
+        so an interrupted sweep already holds a complete comparison."""
+        return [(stroke, seed) for seed in self.seeds for stroke in self.strokes_m]
+
+    def train_config(self):
+        from morphbench.train.config import resolve_config
+
+        return resolve_config(self.preset, dict(self.settings))
+
+
+def run_name(stroke_m: float, seed: int) -> str:
+    """`runs/<stroke>-s<seed>`, e.g. 0.15-s0; the stroke to the millimetre."""
+    return f"{stroke_m:.3f}".rstrip("0").rstrip(".") + f"-s{seed}" if stroke_m else f"0-s{seed}"
+
+
+def parse_list(text: str, what: str, kind: type) -> tuple:
+    try:
+        values = tuple(kind(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise MorphbenchError(f"--{what} must be a comma list of numbers, got {text!r}.") from None
+    if not values:
+        raise MorphbenchError(f"--{what} is empty.")
+    return values
+
+
+def _typed(table: dict, key: str, kind: type, default: Any, where: str) -> Any:
+    value = table.get(key, default)
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+        raise MorphbenchError(f"{where}: '{key}' must be a {kind.__name__}, got {value!r}.")
+    return value
+
+
+def from_dict(data: dict, where: str) -> SweepSpec:
+    known = {"strokes_m", "seeds", "preset", "backend", "train", "evaluation"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise MorphbenchError(f"{where}: unknown key {', '.join(unknown)}; known: {', '.join(sorted(known))}.")
+    if "strokes_m" not in data:
+        raise MorphbenchError(f"{where}: 'strokes_m' is required.")
+    strokes = data["strokes_m"]
+    seeds = data.get("seeds", [0])
+    if not isinstance(strokes, list) or not all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in strokes):
+        raise MorphbenchError(f"{where}: 'strokes_m' must be a list of numbers in metres.")
+    if not isinstance(seeds, list) or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        raise MorphbenchError(f"{where}: 'seeds' must be a list of whole numbers.")
+    train = data.get("train", {})
+    settings = train.get("set", {}) if isinstance(train, dict) else None
+    if not isinstance(settings, dict) or set(train) - {"set"}:
+        raise MorphbenchError(f"{where}: [train] may only hold a [train.set] table of settings.")
+    evaluation = data.get("evaluation", {})
+    if not isinstance(evaluation, dict) or set(evaluation) - {f.name for f in dataclasses.fields(EvaluationSpec)}:
+        raise MorphbenchError(f"{where}: [evaluation] takes terrains, runs, duration_s, seed and checkpoint.")
+    defaults = EvaluationSpec()
+    protocol = EvaluationSpec(
+        terrains=_typed(evaluation, "terrains", str, defaults.terrains, where),
+        runs=_typed(evaluation, "runs", int, defaults.runs, where),
+        duration_s=_typed(evaluation, "duration_s", float, defaults.duration_s, where),
+        seed=_typed(evaluation, "seed", int, defaults.seed, where),
+        checkpoint=_typed(evaluation, "checkpoint", str, defaults.checkpoint, where),
+    )
+    return SweepSpec(
+        strokes_m=tuple(float(s) for s in strokes),
+        seeds=tuple(seeds),
+        preset=_typed(data, "preset", str, "quick", where),
+        settings=tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in settings.items())),
+        backend=_typed(data, "backend", str, "auto", where),
+        evaluation=protocol,
+    )
+
+
+def load(path: str | Path) -> SweepSpec:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise MorphbenchError(f"No sweep file {str(path)!r}.") from None
+    except tomllib.TOMLDecodeError as error:
+        raise MorphbenchError(f"{path} is not valid TOML: {error}.") from None
+    return from_dict(data, str(path))
+
+
+def check(spec: SweepSpec) -> None:
+    """Validate everything a run will need before the first run starts."""
+    from morphbench.env.config import BACKENDS
+    from morphbench.terrain.generators import parse_terrains
+
+    if spec.backend not in BACKENDS:
+        raise MorphbenchError(f"Unknown backend {spec.backend!r}; choose one of {', '.join(BACKENDS)}.")
+    spec.train_config()
+    parse_terrains(spec.evaluation.terrains)
+    protocol = spec.evaluation
+    if protocol.runs < 1 or not math.isfinite(protocol.duration_s) or protocol.duration_s <= 0:
+        raise MorphbenchError("The evaluation needs at least one run and a positive duration.")
+    if protocol.checkpoint not in ("latest", "best"):
+        raise MorphbenchError("The evaluation checkpoint must be 'latest' or 'best'.")
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a valid TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if value is None:
+        raise MorphbenchError("TOML has no null: a sweep setting cannot be None.")
+    raise MorphbenchError(f"Cannot write {value!r} to TOML.")
+
+
+def to_toml(spec: SweepSpec, header: str = "") -> str:
+    """The spec with every default spelled out, so DIR/sweep.toml says exactly what ran."""
+    lines = [f"# {line}" for line in header.splitlines()]
+    lines += [f"strokes_m = {_toml_value(list(spec.strokes_m))}", f"seeds = {_toml_value(list(spec.seeds))}",
+              f"preset = {_toml_value(spec.preset)}", f"backend = {_toml_value(spec.backend)}", "", "[train.set]"]
+    lines += [f"{json.dumps(key)} = {_toml_value(value)}" for key, value in spec.settings]
+    lines += ["", "[evaluation]"]
+    lines += [f"{f.name} = {_toml_value(getattr(spec.evaluation, f.name))}" for f in dataclasses.fields(EvaluationSpec)]
+    return "\n".join(lines) + "\n"
+
+
+def differences(old: SweepSpec, new: SweepSpec) -> list[str]:
+    """What differs between two specs, as 'field: old → new' lines."""
+    def fields(spec: SweepSpec) -> dict[str, Any]:
+        flat = {f.name: getattr(spec, f.name) for f in dataclasses.fields(SweepSpec) if f.name != "evaluation"}
+        flat.update({f"evaluation.{k}": v for k, v in dataclasses.asdict(spec.evaluation).items()})
+        return flat
+
+    a, b = fields(old), fields(new)
+    return [f"{key}: {a[key]} → {b[key]}" for key in a if a[key] != b[key]]

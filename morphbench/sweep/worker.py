@@ -1,0 +1,113 @@
+"""One run of a sweep, start to finish: train (resuming), evaluate, then write DONE.
+
+    RUN_DIR/run.json    what this run is (stroke, seed, recipe, protocol), written by the sweep
+    RUN_DIR/DONE        written last, atomically: the run is complete and will not be redone
+    RUN_DIR/FAILED      the error of the last attempt (removed when the run is tried again)
+    RUN_DIR/log.txt     everything the run printed
+
+Runs in its own process (`python -m morphbench.sweep.worker RUN_DIR`, or a Ray task), so a crash,
+a GPU out-of-memory or a hung compile costs one run, not the sweep.
+"""
+
+from __future__ import annotations
+
+import datetime
+import fcntl
+import functools
+import json
+import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Callable
+
+from morphbench.errors import MorphbenchError
+from morphbench.files import write_text_atomically
+
+RUN_FILE, DONE, FAILED, LOG, LOCK = "run.json", "DONE", "FAILED", "log.txt", ".lock"
+
+
+def now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def read_marker(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        return None
+    except json.JSONDecodeError:
+        return {"error": f"unreadable {path.name}"}
+
+
+def _lock(run_dir: Path):
+    handle = (run_dir / LOCK).open("w")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.close()
+        raise MorphbenchError(f"{run_dir} is being run by another process.") from None
+    return handle
+
+
+def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
+    """Run one sweep run; never raises for the run's own errors: returns the DONE or FAILED record."""
+    run_dir = Path(run_dir)
+    if (run_dir / DONE).exists():
+        return {"state": "done", **read_marker(run_dir / DONE)}
+    lock = _lock(run_dir)
+    started = time.perf_counter()
+    log = (run_dir / LOG).open("a")
+
+    def say(line: str) -> None:
+        log.write(line + "\n")
+        log.flush()
+        print_fn(line)
+
+    say(f"--- attempt started {now()}")
+    try:
+        (run_dir / FAILED).unlink(missing_ok=True)
+        run = json.loads((run_dir / RUN_FILE).read_text())
+        from morphbench.evaluate.protocol import evaluate
+        from morphbench.terrain.generators import parse_terrains
+        from morphbench.train.config import recipe_hash, resolve_config
+        from morphbench.train.runner import train
+
+        config = resolve_config(run["preset"], dict(run["settings"]))
+        if recipe_hash(config) != run["recipe_hash"]:
+            raise MorphbenchError(
+                f"The recipe of preset {run['preset']!r} is now {recipe_hash(config)}, but this sweep started "
+                f"with {run['recipe_hash']} (morphbench changed?); start a new sweep directory.")
+        train(run["stroke_m"], config, run_dir, seed=run["seed"], backend=run["backend"], resume=True,
+              print_fn=say)
+        protocol = run["evaluation"]
+        evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],
+                 protocol["seed"], protocol["checkpoint"], print_fn=say)
+        record = {"state": "done", "finished": now(), "wall_s": round(time.perf_counter() - started, 1)}
+        write_text_atomically(run_dir / DONE, json.dumps(record, indent=2))
+        return record
+    except BaseException as error:  # noqa: BLE001 - a run's failure is data, recorded for the report
+        message = str(error) if isinstance(error, MorphbenchError) else f"{type(error).__name__}: {error}"
+        record = {"state": "failed", "finished": now(), "wall_s": round(time.perf_counter() - started, 1),
+                  "error": message, "traceback": traceback.format_exc()}
+        write_text_atomically(run_dir / FAILED, json.dumps(record, indent=2))
+        say(f"failed: {message}")
+        if isinstance(error, KeyboardInterrupt):
+            raise
+        return record
+    finally:
+        log.close()
+        lock.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        sys.stderr.write("usage: python -m morphbench.sweep.worker RUN_DIR\n")
+        return 2
+    record = execute(argv[0])
+    return 0 if record["state"] == "done" else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
