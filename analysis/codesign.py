@@ -16,13 +16,17 @@ def _errorbars(ax, x, mean, low, high, **style) -> None:
 def plot_cot_vs_stroke(table: pd.DataFrame):
     """Mean CoT and its 95% interval (from `cot.cot_table`) against stroke; fallen runs noted under each point."""
     terrains = ordered_terrains(table["terrain"].unique())
+    strokes = np.sort(table["stroke_m"].unique())
+    margin = 0.1 * max(np.ptp(strokes), 0.05)
     figure, axes = panel_grid(len(terrains))
     for ax, terrain in zip(axes, terrains):
         part = table[table["terrain"] == terrain].sort_values("stroke_m")
         _errorbars(ax, part["stroke_m"], part["cot_mean"], part["ci_low"], part["ci_high"], color="C0")
         for _, row in part[part["fell"] > 0].iterrows():
-            ax.annotate(f"{row['fell']}/{row['runs']} fell", (row["stroke_m"], row["cot_mean"]),
-                        textcoords="offset points", xytext=(0, -14), ha="center", fontsize=7, color="C3")
+            # At the foot of the panel: a stroke whose runs all fell has no point to hang it on.
+            ax.annotate(f"{row['fell']}/{row['runs']} fell", (row["stroke_m"], 0.03), xycoords=("data", "axes fraction"),
+                        ha="center", fontsize=7, color="C3")
+        ax.set_xlim(strokes[0] - margin, strokes[-1] + margin)
         ax.set_title(terrain_label(terrain))
         ax.set_xlabel("prismatic stroke [m]")
         ax.set_ylabel("Cost of Transport")

@@ -13,11 +13,11 @@ import pandas as pd
 from morphbench.analysis.style import ordered_terrains, panel_grid, stroke_colours, stroke_label, terrain_label
 
 QUANTITIES = {
-    # measured column: (target column, axis label)
-    "vx": ("cmd_vx", "base vx [m/s]"),
-    "vy": ("cmd_vy", "base vy [m/s]"),
-    "wz": ("cmd_wz", "yaw rate [rad/s]"),
-    "base_height": ("desired_height", "base height [m]"),
+    # measured column: (target column, axis label, name of the target)
+    "vx": ("cmd_vx", "base vx [m/s]", "commanded"),
+    "vy": ("cmd_vy", "base vy [m/s]", "commanded"),
+    "wz": ("cmd_wz", "yaw rate [rad/s]", "commanded"),
+    "base_height": ("desired_height", "base height [m]", "desired"),
 }
 ERROR_COLUMNS = ["terrain", "stroke_m", "rms_vx", "rms_vy", "rms_wz", "rms_height", "samples"]
 
@@ -25,7 +25,7 @@ ERROR_COLUMNS = ["terrain", "stroke_m", "rms_vx", "rms_vy", "rms_wz", "rms_heigh
 def plot_tracking(tracking: pd.DataFrame, quantity: str, seed: int | None = None, run: int = 0):
     """One panel per terrain: the target (dashed) and each stroke's measured value over time, for one
     training seed (the lowest by default) and one evaluation run; every stroke got the same commands."""
-    target, label = QUANTITIES[quantity]
+    target, label, target_name = QUANTITIES[quantity]
     seed = int(tracking["seed"].min()) if seed is None else seed
     chosen = tracking[(tracking["seed"] == seed) & (tracking["run"] == run)]
     strokes = sorted(tracking["stroke_m"].unique())
@@ -36,7 +36,7 @@ def plot_tracking(tracking: pd.DataFrame, quantity: str, seed: int | None = None
         part = chosen[chosen["terrain"] == terrain]
         longest = part.loc[part.groupby("stroke_m")["t"].transform("size").idxmax()]["stroke_m"]
         reference = part[part["stroke_m"] == longest]  # the run that lasted longest carries the whole command
-        ax.plot(reference["t"], reference[target], color="0.4", linestyle="--", linewidth=1.2, label="commanded")
+        ax.plot(reference["t"], reference[target], color="0.4", linestyle="--", linewidth=1.2, label=target_name)
         for stroke in strokes:
             series = part[part["stroke_m"] == stroke]
             if not series.empty:

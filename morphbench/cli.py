@@ -17,6 +17,7 @@ from morphbench.terrain.generators import ALL_KINDS
 
 EXIT_BAD_INPUT = 2
 EXIT_RUNS_FAILED = 1
+EXIT_INTERRUPTED = 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -167,7 +168,7 @@ def _sweep_spec(args: argparse.Namespace):
     from morphbench.train.config import parse_setting
 
     flags = {"--seeds": args.seeds, "--preset": args.preset, "--set": args.set or None, "--terrains": args.terrains,
-             "--eval-runs": args.eval_runs, "--eval-duration": args.eval_duration}
+             "--eval-runs": args.eval_runs, "--eval-duration": args.eval_duration, "--backend": args.backend}
     given = [flag for flag, value in flags.items() if value is not None]
     if args.sweep_file is not None:
         if args.strokes is not None or given:
@@ -187,12 +188,19 @@ def _sweep_spec(args: argparse.Namespace):
     return sweep_spec.SweepSpec(
         strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float),
         seeds=sweep_spec.parse_list(args.seeds or "0", "seeds", int),
-        preset=args.preset or "quick", settings=settings, backend=args.backend, evaluation=protocol)
+        preset=args.preset or "quick", settings=settings, backend=args.backend or "auto", evaluation=protocol)
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt  # so SIGTERM, like Ctrl-C, stops the runs' processes on the way out
 
 
 def _command_sweep(args: argparse.Namespace) -> int:
+    import signal
+
     from morphbench.sweep.runner import run_sweep
 
+    signal.signal(signal.SIGTERM, _interrupt)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise MorphbenchError(f"The sweep directory {args.out!r} exists and is not a folder.")
@@ -336,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--terrains", metavar="K1,K2", help="evaluation terrains (default all)")
     sweep.add_argument("--eval-runs", metavar="N", help="evaluation runs per terrain (default 5)")
     sweep.add_argument("--eval-duration", metavar="S", help="seconds per evaluation run (default 20)")
-    sweep.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
+    sweep.add_argument("--backend", metavar="B", help="auto (default: MJX on a GPU, else MuJoCo C), mjx or mujoco")
     sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep directory")
     sweep.add_argument("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)")
     sweep.add_argument("--executor", default="local", choices=("local", "ray"),
@@ -367,6 +375,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MorphbenchError as error:
         sys.stderr.write(f"morphbench {args.command}: error: {error}\n")
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write(f"morphbench {args.command}: interrupted; what was written is kept (rerun to resume)\n")
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import functools
 import html
 import json
 from pathlib import Path
@@ -56,10 +57,32 @@ def _need(frame: pd.DataFrame, what: str) -> pd.DataFrame:
     return frame
 
 
-def _fig2(results: SweepResults | None, out: Path) -> list[Path]:
+@functools.lru_cache(maxsize=1)
+def _fig2_files() -> dict[str, bytes]:
+    """Fig. 2 depends on no results, and drawing six 3-D surfaces takes seconds: draw it once per process."""
+    import io
+
+    import matplotlib.pyplot as plt
+
     from morphbench.terrain.render import characteristic_terrains_figure
 
-    return save_figure(characteristic_terrains_figure(seed=0), out / "fig2_terrains")
+    figure = characteristic_terrains_figure(seed=0)
+    files = {}
+    for suffix in (".png", ".pdf"):
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format=suffix[1:], dpi=150)
+        files[suffix] = buffer.getvalue()
+    plt.close(figure)
+    return files
+
+
+def _fig2(results: SweepResults | None, out: Path) -> list[Path]:
+    paths = []
+    for suffix, data in _fig2_files().items():
+        path = (out / "fig2_terrains").with_suffix(suffix)
+        write_atomically(path, lambda tmp: tmp.write_bytes(data))
+        paths.append(path)
+    return paths
 
 
 def _fig4(results: SweepResults, out: Path) -> list[Path]:

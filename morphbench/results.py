@@ -1,7 +1,8 @@
 """A sweep directory read back as tidy tables (one observation per row), for `morphbench.analysis`.
 
     runs      one row per run of the sweep: run_name, stroke_m, seed, state, recipe_hash, preset,
-              iterations, iterations_done, env_steps_done, train_wall_s, error
+              backend (the engine it trained on), iterations, iterations_done, env_steps_done,
+              num_timesteps, train_wall_s, error
     metrics   one row per (run, training iteration): run_name, stroke_m, seed + metrics.csv's columns
     cot       one row per (run, terrain, evaluation run): run_name, stroke_m, seed (training),
               eval_seed (commands), terrain, run (evaluation run), cot, mean_speed_mps, distance_m,
@@ -25,8 +26,8 @@ from morphbench.errors import MorphbenchError
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
 
-RUN_COLUMNS = ["run_name", "stroke_m", "seed", "state", "recipe_hash", "preset", "iterations", "iterations_done",
-               "env_steps_done", "num_timesteps", "train_wall_s", "error"]
+RUN_COLUMNS = ["run_name", "stroke_m", "seed", "state", "recipe_hash", "preset", "backend", "iterations",
+               "iterations_done", "env_steps_done", "num_timesteps", "train_wall_s", "error"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,7 +58,7 @@ def load_sweep(directory: str | Path) -> SweepResults:
         if frame is not None:
             metrics.append(frame.assign(**keys))
         run_rows.append({**keys, "state": status["state"], "recipe_hash": config.get("recipe_hash"),
-                         "preset": config.get("preset"), "iterations": iterations,
+                         "preset": config.get("preset"), "backend": config.get("backend"), "iterations": iterations,
                          "iterations_done": status["iterations_done"],
                          "env_steps_done": int(frame["env_steps"].iloc[-1]) if frame is not None else 0,
                          "num_timesteps": config.get("num_timesteps"),

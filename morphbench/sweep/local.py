@@ -38,9 +38,15 @@ def _relay(process: subprocess.Popen, name: str, print_fn: Callable[[str], None]
         print_fn(f"[{name}] {line.rstrip()}")
 
 
-def run_all(runs, jobs: int | None, on_start, on_finish, print_fn: Callable[[str], None]) -> None:
+def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Callable[[str], None]) -> None:
     gpus = visible_gpus()
     jobs = jobs or max(len(gpus), 1)
+    if gpus and jobs > len(gpus):
+        # Two JAX processes on one GPU would each try to take most of its memory.
+        print_fn(f"--jobs {jobs} but {len(gpus)} GPU(s): running {len(gpus)} at a time, one per GPU")
+        jobs = len(gpus)
+    if gpus:
+        print_fn(f"GPUs {', '.join(gpus)}: one run per GPU")
     queue = list(runs)
     active: dict[subprocess.Popen, tuple] = {}
     free_gpus = list(gpus)
@@ -59,6 +65,7 @@ def run_all(runs, jobs: int | None, on_start, on_finish, print_fn: Callable[[str
                 relay.start()
                 active[process] = (run, gpu, relay)
             time.sleep(0.2)
+            on_tick()
             for process in [p for p in active if p.poll() is not None]:
                 run, gpu, relay = active.pop(process)
                 relay.join(timeout=5)

@@ -20,7 +20,7 @@ def _execute(run_dir: str) -> dict:
     return execute(run_dir)
 
 
-def run_all(runs, jobs: int | None, on_start, on_finish, print_fn: Callable[[str], None]) -> None:
+def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Callable[[str], None]) -> None:
     try:
         import ray
     except ImportError:
@@ -42,7 +42,8 @@ def run_all(runs, jobs: int | None, on_start, on_finish, print_fn: Callable[[str
                 run = queue.pop(0)
                 on_start(run)
                 pending[task.remote(str(run.directory.resolve()))] = run
-            ready, _ = ray.wait(list(pending), num_returns=1)
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=5.0)
+            on_tick()
             for ref in ready:
                 run = pending.pop(ref)
                 try:

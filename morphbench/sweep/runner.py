@@ -30,6 +30,7 @@ from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
 SWEEP_FILE, STATUS_FILE, RUNS_DIR, SWEEP_LOCK = "sweep.toml", "status.csv", "runs", ".sweep.lock"
 STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error"]
 EXECUTORS = ("local", "ray")
+STATUS_REFRESH_S = 30.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,6 +62,7 @@ def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
     """Write sweep.toml and each run.json, or check that DIR holds this very sweep."""
     from morphbench.train.config import recipe_hash
 
+    out_dir.mkdir(parents=True, exist_ok=True)
     existing = out_dir / SWEEP_FILE
     if existing.exists():
         previous = sweep_spec.load(existing)
@@ -185,12 +187,24 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
             print_fn(f"{run.name} {state['state']}{detail}  [sweep: {counts['done']}/{len(runs)} done, "
                      f"{counts['failed']} failed, ETA {_duration(eta)}]")
 
+        last_refresh = [time.monotonic()]
+
+        def on_tick() -> None:
+            # Keep status.csv's progress current during long runs, without rewriting it 5 times a second.
+            if time.monotonic() - last_refresh[0] > STATUS_REFRESH_S:
+                last_refresh[0] = time.monotonic()
+                status()
+
         if todo:
             if executor == "ray":
                 from morphbench.sweep.ray_executor import run_all
             else:
                 from morphbench.sweep.local import run_all
-            run_all(todo, jobs, on_start, on_finish, print_fn)
+            try:
+                run_all(todo, jobs, on_start, on_finish, on_tick, print_fn)
+            finally:
+                running.clear()  # interrupted or not, nothing of this sweep runs any more
+                status()
         rows = status()
         print_fn(format_status(rows))
         return rows

@@ -54,6 +54,8 @@ class SweepSpec:
     evaluation: EvaluationSpec = EvaluationSpec()
 
     def __post_init__(self) -> None:
+        # One spelling per sweep, so that the same sweep compares equal however it was written.
+        object.__setattr__(self, "settings", tuple(sorted(self.settings)))
         if not self.strokes_m or not self.seeds:
             raise MorphbenchError("A sweep needs at least one stroke and one seed.")
         for stroke in self.strokes_m:
@@ -89,12 +91,15 @@ def parse_list(text: str, what: str, kind: type) -> tuple:
     return values
 
 
+_KIND_NAMES = {int: "whole number", float: "number", str: "string"}
+
+
 def _typed(table: dict, key: str, kind: type, default: Any, where: str) -> Any:
     value = table.get(key, default)
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-        raise MorphbenchError(f"{where}: '{key}' must be a {kind.__name__}, got {value!r}.")
+        raise MorphbenchError(f"{where}: '{key}' must be a {_KIND_NAMES[kind]}, got {value!r}.")
     return value
 
 

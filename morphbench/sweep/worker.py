@@ -86,14 +86,15 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         record = {"state": "done", "finished": now(), "wall_s": round(time.perf_counter() - started, 1)}
         write_text_atomically(run_dir / DONE, json.dumps(record, indent=2))
         return record
-    except BaseException as error:  # noqa: BLE001 - a run's failure is data, recorded for the report
+    except KeyboardInterrupt:
+        say("interrupted: rerun the sweep to resume from the last checkpoint")
+        raise
+    except Exception as error:  # noqa: BLE001 - a run's failure is data, recorded for the report
         message = str(error) if isinstance(error, MorphbenchError) else f"{type(error).__name__}: {error}"
         record = {"state": "failed", "finished": now(), "wall_s": round(time.perf_counter() - started, 1),
                   "error": message, "traceback": traceback.format_exc()}
         write_text_atomically(run_dir / FAILED, json.dumps(record, indent=2))
         say(f"failed: {message}")
-        if isinstance(error, KeyboardInterrupt):
-            raise
         return record
     finally:
         log.close()
@@ -105,7 +106,13 @@ def main(argv: list[str] | None = None) -> int:
     if len(argv) != 1:
         sys.stderr.write("usage: python -m morphbench.sweep.worker RUN_DIR\n")
         return 2
-    record = execute(argv[0])
+    try:
+        record = execute(argv[0])
+    except MorphbenchError as error:  # the run is locked by another process: nothing to record
+        print(f"not run: {error}", flush=True)
+        return 1
+    except KeyboardInterrupt:
+        return 130
     return 0 if record["state"] == "done" else 1
 
 

@@ -23,8 +23,9 @@ def draw_surface(ax, heights_m: np.ndarray, resolution_m: float, title: str = ""
         z, cmap=plt.get_cmap("terrain"), vert_exag=1.0 / (resolution_m * stride), blend_mode="soft",
         vmin=z.min() - 0.3 * span, vmax=z.max() + 0.3 * span,
     )
-    ax.plot_surface(x, y, z, facecolors=shaded, rstride=1, cstride=1, linewidth=0, antialiased=False,
-                    shade=False)
+    surface = ax.plot_surface(x, y, z, facecolors=shaded, rstride=1, cstride=1, linewidth=0, antialiased=False,
+                              shade=False)
+    surface.set_rasterized(True)  # tens of thousands of facets: as vectors a PDF takes seconds and megabytes
     ax.set_box_aspect((np.ptp(x), np.ptp(y), max(span, 0.05 * np.ptp(x))))  # true scale
     ax.zaxis.set_major_locator(MaxNLocator(3))
     ax.set_xlabel("x [m]")

@@ -1,0 +1,226 @@
+"""analysis/: the numbers of the CoT table, the paired differences and the curves, against hand
+calculations on small synthetic tidy tables; and the report built from a synthetic sweep on disk."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from morphbench.analysis import cot as cot_analysis
+from morphbench.analysis.codesign import plot_cot_vs_stroke, plot_paired_differences
+from morphbench.analysis.curves import plot_training_curves, training_curve
+from morphbench.analysis.stats import mean_ci
+from morphbench.analysis.tracking import plot_tracking, tracking_errors
+from morphbench.errors import MorphbenchError
+
+# Student t quantiles (two-sided 95%), from tables: df = 3, 4 and 5.
+T_975 = {3: 3.182446305284263, 4: 2.7764451051977987, 5: 2.570581835636314}
+
+
+def hand_ci(values):
+    values = np.asarray(values, dtype=float)
+    n = len(values)
+    mean = values.sum() / n
+    sd = math.sqrt(((values - mean) ** 2).sum() / (n - 1))
+    half = T_975[n - 1] * sd / math.sqrt(n)
+    return mean, mean - half, mean + half
+
+
+def test_mean_ci_is_the_student_t_interval():
+    mean, low, high, n = mean_ci([1.0, 2.0, 3.0, 4.0])
+    assert (mean, low, high) == pytest.approx(hand_ci([1, 2, 3, 4]), abs=1e-12) and n == 4
+    assert (low, high) == pytest.approx((0.4457397432, 4.5542602568))
+    assert mean_ci([2.0, np.nan, 4.0])[3] == 2  # non-finite values are not observations
+    one = mean_ci([3.0])
+    assert one[0] == 3.0 and math.isnan(one[1]) and one[3] == 1
+    assert math.isnan(mean_ci([])[0])
+
+
+def synthetic_cot() -> pd.DataFrame:
+    """2 terrains × strokes 0 and 0.15 × seeds 0, 1 × evaluation runs 0-2; one stroke-0 run falls."""
+    rows = []
+    base = {"stairs_up": [5.0, 5.4, 4.6, 5.2, 4.8, 5.0], "flat": [0.50, 0.52, 0.54, 0.56, 0.58, 0.60]}
+    gain = {"stairs_up": [-3.1, -3.3, -3.0, -3.2, -3.4, -3.0], "flat": [0.2, 0.21, 0.19, 0.2, 0.22, 0.18]}
+    for terrain in ("flat", "stairs_up"):
+        for i, (seed, run) in enumerate([(s, r) for s in (0, 1) for r in range(3)]):
+            fell = terrain == "stairs_up" and seed == 1 and run == 2
+            rows.append({"terrain": terrain, "stroke_m": 0.0, "seed": seed, "eval_seed": 0, "run": run,
+                         "cot": base[terrain][i], "fell": fell})
+            rows.append({"terrain": terrain, "stroke_m": 0.15, "seed": seed, "eval_seed": 0, "run": run,
+                         "cot": base[terrain][i] + gain[terrain][i], "fell": False})
+    return pd.DataFrame(rows)
+
+
+def test_cot_table_means_intervals_and_falls():
+    table = cot_analysis.cot_table(synthetic_cot())
+    assert list(table["terrain"]) == ["stairs_up", "stairs_up", "flat", "flat"]  # Table II's order
+    row = table[(table["terrain"] == "stairs_up") & (table["stroke_m"] == 0.0)].iloc[0]
+    mean, low, high = hand_ci([5.0, 5.4, 4.6, 5.2, 4.8])  # the fallen run is left out
+    assert (row["cot_mean"], row["ci_low"], row["ci_high"]) == pytest.approx((mean, low, high))
+    assert (row["n"], row["fell"], row["runs"], row["seeds"]) == (5, 1, 6, 2)
+    flat = table[(table["terrain"] == "flat") & (table["stroke_m"] == 0.15)].iloc[0]
+    assert (flat["cot_mean"], flat["ci_low"], flat["ci_high"]) == pytest.approx(
+        hand_ci([0.70, 0.73, 0.73, 0.76, 0.80, 0.78]))
+
+
+def test_paired_differences_pair_same_seed_and_run_and_skip_falls():
+    paired = cot_analysis.paired_differences(synthetic_cot())
+    stairs = paired[paired["terrain"] == "stairs_up"].iloc[0]
+    mean, low, high = hand_ci([-3.1, -3.3, -3.0, -3.2, -3.4])  # the pair with a fallen baseline is dropped
+    assert (stairs["diff_mean"], stairs["ci_low"], stairs["ci_high"]) == pytest.approx((mean, low, high))
+    assert stairs["n_pairs"] == 5 and stairs["p_value"] < 1e-4 and stairs["stroke_m"] == 0.15
+    flat = paired[paired["terrain"] == "flat"].iloc[0]
+    assert flat["diff_mean"] == pytest.approx(0.2) and flat["n_pairs"] == 6
+
+
+def test_table_ii_layout_in_markdown_and_latex():
+    table = cot_analysis.cot_table(synthetic_cot())
+    wide = cot_analysis.wide_table(table)
+    assert list(wide.columns) == ["w/o prismatic", "0.15 m stroke"] and list(wide.index) == ["StairsUp", "Flat"]
+    mean, low, high = hand_ci([5.0, 5.4, 4.6, 5.2, 4.8])
+    assert wide.loc["StairsUp", "w/o prismatic"] == f"{mean:.2f} ± {(high - low) / 2:.2f} (1/6 fell)"
+    markdown = cot_analysis.to_markdown(table)
+    assert "| StairsUp | 5.00 ± 0.39 (1/6 fell) | 1.83 ± 0.29 |" in markdown
+    latex = cot_analysis.to_latex(table, "Average CoT")
+    assert r"\multicolumn{2}{c|}{\textit{\textbf{Cost of Transport}}}" in latex
+    assert r"\textit{StairsUp} & 5.00 $\pm$ 0.39 (1/6 fell) & 1.83 $\pm$ 0.29 \\ \hline" in latex
+
+
+def test_training_curve_mean_and_spread_over_seeds():
+    metrics = pd.DataFrame({
+        "stroke_m": [0.0] * 4 + [0.15] * 2, "seed": [0, 0, 1, 1, 0, 0], "iteration": [1, 2, 1, 2, 1, 2],
+        "env_steps": [10, 20, 10, 20, 10, 20], "episode_reward": [1.0, 2.0, 3.0, np.nan, 5.0, 6.0],
+    })
+    curve = training_curve(metrics, "episode_reward")
+    first = curve[(curve["stroke_m"] == 0.0) & (curve["iteration"] == 1)].iloc[0]
+    assert (first["mean"], first["low"], first["high"], first["seeds"]) == (2.0, 1.0, 3.0, 2)
+    second = curve[(curve["stroke_m"] == 0.0) & (curve["iteration"] == 2)].iloc[0]
+    assert second["mean"] == 2.0 and second["seeds"] == 1  # a NaN (no episode ended) is not a zero
+    figure = plot_training_curves(metrics, {"episode_reward": "reward"}, "reward")
+    assert len(figure.axes[0].get_lines()) == 2
+
+
+def synthetic_tracking() -> pd.DataFrame:
+    t = np.arange(1, 5) * 0.02
+    frames = []
+    for stroke, offset in ((0.0, 0.1), (0.15, -0.2)):
+        for terrain in ("flat", "wavy"):
+            frames.append(pd.DataFrame({
+                "stroke_m": stroke, "seed": 0, "eval_seed": 0, "terrain": terrain, "run": 0, "t": t,
+                "cmd_vx": 0.5, "cmd_vy": 0.0, "cmd_wz": 0.1, "vx": 0.5 + offset, "vy": offset, "wz": 0.1,
+                "base_height": 0.5 + offset / 2, "desired_height": 0.5}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def test_tracking_errors_and_figure():
+    errors = tracking_errors(synthetic_tracking())
+    row = errors[(errors["terrain"] == "wavy") & (errors["stroke_m"] == 0.15)].iloc[0]
+    assert (row["rms_vx"], row["rms_vy"], row["rms_wz"], row["rms_height"]) == pytest.approx((0.2, 0.2, 0.0, 0.1))
+    figure = plot_tracking(synthetic_tracking(), "base_height")
+    visible = [ax for ax in figure.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in visible] == ["Wavy", "Flat"]
+    assert len(visible[0].get_lines()) == 3  # desired + two strokes
+
+
+def test_codesign_figures_have_one_point_per_stroke():
+    table = cot_analysis.cot_table(synthetic_cot())
+    figure = plot_cot_vs_stroke(table)
+    line = figure.axes[0].get_lines()[0]
+    assert list(line.get_xdata()) == [0.0, 0.15]
+    paired = plot_paired_differences(cot_analysis.paired_differences(synthetic_cot()))
+    assert paired.axes[0].get_title() == "StairsUp"
+
+
+# --- the report of a synthetic sweep on disk --------------------------------------------------------
+
+def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True)):
+    """A sweep directory as `morphbench sweep` leaves it, with synthetic tables in its runs."""
+    from morphbench.sweep.runner import prepare
+    from morphbench.sweep.spec import EvaluationSpec, SweepSpec
+
+    spec = SweepSpec(strokes_m=(0.0, 0.15), seeds=(0, 1), preset="smoke",
+                     evaluation=EvaluationSpec(terrains="flat,stairs_up", runs=3))
+    runs = prepare(spec, out)
+    cot, tracking = synthetic_cot(), synthetic_tracking()
+    for i, run in enumerate(runs):
+        run_index = spec.strokes_m.index(run.stroke_m)
+        (run.directory / "config.json").write_text(json.dumps(
+            {"recipe_hash": recipe_hashes[run_index], "preset": "smoke", "num_timesteps": 1536}))
+        pd.DataFrame({"iteration": [1, 2], "env_steps": [256, 512], "wall_s": [1.0, 2.0],
+                      "episode_reward": [0.1 * i, 0.2 * i], "tracking_lin_vel": [0.3, 0.4],
+                      "tracking_ang_vel": [0.5, 0.6]}).to_csv(run.directory / "metrics.csv", index=False)
+        if not done[run_index]:
+            continue
+        eval_dir = run.directory / "eval"
+        eval_dir.mkdir()
+        mine = cot[(cot["stroke_m"] == run.stroke_m) & (cot["seed"] == run.seed)]
+        mine.drop(columns=["seed"]).rename(columns={"eval_seed": "seed"}).to_csv(eval_dir / "cot.csv", index=False)
+        track = tracking[tracking["stroke_m"] == run.stroke_m].drop(columns=["stroke_m", "seed", "eval_seed"])
+        track.to_parquet(eval_dir / "tracking.parquet")
+        (eval_dir / "protocol.json").write_text(json.dumps({"seed": 0}))
+        (run.directory / "DONE").write_text(json.dumps({"state": "done", "wall_s": 3.0}))
+    return spec
+
+
+@pytest.fixture(scope="module")
+def synthetic_report(tmp_path_factory):
+    from morphbench.report import write_report
+
+    out = tmp_path_factory.mktemp("synthetic") / "sweep"
+    write_synthetic_sweep(out)
+    lines = []
+    write_report(out, print_fn=lines.append)
+    return out, lines
+
+
+def test_report_cot_table_has_the_hand_computed_numbers(synthetic_report):
+    out, _ = synthetic_report
+    table = pd.read_csv(out / "report" / "table2_cot.csv")
+    row = table[(table["terrain"] == "stairs_up") & (table["stroke_m"] == 0.0)].iloc[0]
+    assert (row["cot_mean"], row["ci_low"], row["ci_high"]) == pytest.approx(hand_ci([5.0, 5.4, 4.6, 5.2, 4.8]))
+    assert row["fell"] == 1 and row["seeds"] == 2
+    assert "| StairsUp | 5.00 ± 0.39 (1/6 fell) | 1.83 ± 0.29 |" in (out / "report" / "table2_cot.md").read_text()
+    paired = pd.read_csv(out / "report" / "paired_cot.csv")
+    assert paired.loc[paired["terrain"] == "stairs_up", "diff_mean"].item() == pytest.approx(-3.2)
+
+
+def test_report_page_shows_every_figure_and_the_budget(synthetic_report):
+    out, lines = synthetic_report
+    page = (out / "report" / "index.html").read_text()
+    for stem in ("fig2_terrains", "fig4_reward", "fig5_tracking_reward", "fig8_vx", "fig9_vy", "fig10_height",
+                 "codesign_cot_vs_stroke", "paired_cot"):
+        assert f'<img src="{stem}.png"' in page and (out / "report" / f"{stem}.pdf").exists()
+    assert "not</b> the paper's training budget" in page and "preset <b>smoke</b>" in page
+    assert "Partial sweep" not in page and not any(line.startswith("missing") for line in lines)
+
+
+def test_report_of_a_partial_sweep_says_what_is_missing(tmp_path):
+    from morphbench.report import write_report
+
+    write_synthetic_sweep(tmp_path / "partial", done=(True, False))
+    write_report(tmp_path / "partial", print_fn=lambda _: None)
+    page = (tmp_path / "partial" / "report" / "index.html").read_text()
+    assert "Partial sweep" in page and "0.15-s0 is interrupted (2/6 iterations)" in page
+    table = pd.read_csv(tmp_path / "partial" / "report" / "table2_cot.csv")
+    assert set(table["stroke_m"]) == {0.0}
+    assert "paired comparisons need evaluated runs" in page
+
+
+def test_report_refuses_mixed_recipes_unless_told(tmp_path):
+    from morphbench.report import write_report
+
+    write_synthetic_sweep(tmp_path / "mixed", recipe_hashes=("abc", "def"))
+    with pytest.raises(MorphbenchError, match="different recipes .*abc: 0-s0, 0-s1; def: 0.15-s0, 0.15-s1"):
+        write_report(tmp_path / "mixed", print_fn=lambda _: None)
+    write_report(tmp_path / "mixed", allow_mixed_recipes=True, print_fn=lambda _: None)
+    assert "different recipes" in (tmp_path / "mixed" / "report" / "index.html").read_text()
+
+
+def test_report_cli_errors(tmp_path):
+    from morphbench.cli import main
+
+    assert main(["report", str(tmp_path)]) == 2

@@ -1,0 +1,206 @@
+"""`morphbench sweep` end to end on real (smoke-sized) training and evaluation, run as users run it:
+the CLI in a child process, killed, rerun, broken on purpose, and on a local Ray."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from morphbench.errors import MorphbenchError
+from morphbench.sweep import spec as sweep_spec
+from morphbench.sweep.spec import SweepSpec, run_name
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE_TOML = REPO / "sweeps" / "smoke.toml"
+
+
+def morphbench(*args: str, **kwargs) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    env.pop("RAY_ADDRESS", None)
+    return subprocess.run([sys.executable, "-m", "morphbench", *args], capture_output=True, text=True, env=env,
+                          timeout=900, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def killed_and_resumed(tmp_path_factory):
+    """The smoke sweep (strokes 0 and 0.15), SIGKILLed once its first run is DONE and the second has
+    written a checkpoint, then rerun."""
+    out = tmp_path_factory.mktemp("sweep") / "smoke"
+    first = out / "runs" / "0-s0"
+    second_checkpoint = out / "runs" / "0.15-s0" / "checkpoints" / "latest.npz"
+    process = subprocess.Popen([sys.executable, "-m", "morphbench", "sweep", str(SMOKE_TOML), "--out", str(out)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 600
+    while not ((first / "DONE").exists() and second_checkpoint.exists()):
+        assert process.poll() is None, "the sweep ended before it could be killed"
+        assert time.monotonic() < deadline, "the first run took more than 10 minutes"
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)  # the sweep and its running child, mid-work
+    process.wait()
+    before = {"second_done": (out / "runs" / "0.15-s0" / "DONE").exists(),
+              "first_files": {p.name: p.stat().st_mtime_ns for p in [first / "DONE", first / "metrics.csv",
+                                                                       first / "checkpoints" / "latest.npz",
+                                                                       first / "eval" / "cot.csv"]}}
+    resumed = morphbench("sweep", str(SMOKE_TOML), "--out", str(out))
+    return out, before, resumed
+
+
+def test_killed_sweep_resumes_without_retraining_the_finished_run(killed_and_resumed):
+    out, before, resumed = killed_and_resumed
+    assert not before["second_done"]
+    assert resumed.returncode == 0, resumed.stdout[-3000:] + resumed.stderr[-3000:]
+    assert "skipping 0-s0: done" in resumed.stdout
+    first = out / "runs" / "0-s0"
+    after = {name: (first / rel).stat().st_mtime_ns for name, rel in
+             [("DONE", "DONE"), ("metrics.csv", "metrics.csv"), ("latest.npz", "checkpoints/latest.npz"),
+              ("cot.csv", "eval/cot.csv")]}
+    assert after == before["first_files"]  # not one file of the finished run was rewritten
+    assert (first / "log.txt").read_text().count("--- attempt started") == 1
+    assert "[0-s0]" not in resumed.stdout
+    assert "[0.15-s0] resuming from iteration" in resumed.stdout  # the interrupted run kept its training
+
+
+def test_smoke_sweep_trains_and_evaluates_every_stroke_with_one_recipe(killed_and_resumed):
+    out, _, _ = killed_and_resumed
+    spec = sweep_spec.load(out / "sweep.toml")
+    assert spec == sweep_spec.load(SMOKE_TOML)  # sweep.toml records what was asked, defaults spelled out
+    status = pd.read_csv(out / "status.csv")
+    assert list(status["run"]) == ["0-s0", "0.15-s0"] and set(status["state"]) == {"done"}
+    assert (status["iterations_done"] == status["iterations"]).all()
+    configs = [json.loads((out / "runs" / name / "config.json").read_text()) for name in status["run"]]
+    assert configs[0]["recipe_hash"] == configs[1]["recipe_hash"]
+    assert [c["action_size"] for c in configs] == [12, 16]
+    for name, stroke in zip(status["run"], (0.0, 0.15)):
+        cot = pd.read_csv(out / "runs" / name / "eval" / "cot.csv")
+        assert sorted(cot["terrain"].unique()) == ["flat", "stairs_up"]
+        assert len(cot) == 2 * spec.evaluation.runs and (cot["stroke_m"] == stroke).all()
+        assert json.loads((out / "runs" / name / "DONE").read_text())["state"] == "done"
+    # Same command seed for both bodies: the same commands, run by run.
+    tracks = [pd.read_parquet(out / "runs" / name / "eval" / "tracking.parquet") for name in status["run"]]
+    first_commands = [t.groupby(["terrain", "run"])["cmd_vx"].first().sort_index() for t in tracks]
+    pd.testing.assert_series_equal(first_commands[0], first_commands[1])
+
+
+def test_report_of_the_smoke_sweep(killed_and_resumed):
+    out, _, _ = killed_and_resumed
+    result = morphbench("report", str(out))
+    assert result.returncode == 0, result.stderr[-3000:]
+    report = out / "report"
+    for stem in ("fig4_reward", "fig5_tracking_reward", "fig8_vx", "fig9_vy", "fig10_height",
+                 "codesign_cot_vs_stroke", "paired_cot"):
+        assert (report / f"{stem}.png").stat().st_size > 10_000 and (report / f"{stem}.pdf").exists()
+    table = pd.read_csv(report / "table2_cot.csv")
+    cot = pd.concat([pd.read_csv(out / "runs" / n / "eval" / "cot.csv") for n in ("0-s0", "0.15-s0")])
+    for (terrain, stroke), group in cot.groupby(["terrain", "stroke_m"]):
+        row = table[(table["terrain"] == terrain) & (table["stroke_m"] == stroke)].iloc[0]
+        stood = group.loc[~group["fell"], "cot"].dropna()
+        assert row["fell"] == group["fell"].sum() and row["n"] == len(stood)
+        if len(stood):
+            assert row["cot_mean"] == pytest.approx(stood.mean())
+    page = (report / "index.html").read_text()
+    assert "not</b> the paper's training budget" in page and "Partial sweep" not in page
+    assert page.count("<img") >= 8
+
+
+def test_a_failing_run_is_recorded_while_the_others_finish(killed_and_resumed, tmp_path):
+    source, _, _ = killed_and_resumed
+    out = tmp_path / "broken"
+    shutil.copytree(source, out, ignore=shutil.ignore_patterns("report"))
+    broken, healthy = out / "runs" / "0-s0", out / "runs" / "0.15-s0"
+    (broken / "DONE").unlink()
+    (broken / "checkpoints" / "latest.npz").write_bytes(b"not a checkpoint")  # a disk hiccup
+    (healthy / "DONE").unlink()
+    shutil.rmtree(healthy / "eval")  # trained but not evaluated: resumes straight into evaluation
+    result = morphbench("sweep", "--out", str(out), "--jobs", "2")  # both at once: one fails beside the other
+    assert result.returncode == 1, result.stdout[-3000:]
+    assert "did not finish (0-s0)" in result.stdout
+    status = pd.read_csv(out / "status.csv").set_index("run")
+    assert status.loc["0-s0", "state"] == "failed" and "latest.npz" in status.loc["0-s0", "error"]
+    assert status.loc["0.15-s0", "state"] == "done"
+    assert (healthy / "eval" / "cot.csv").exists() and not (broken / "DONE").exists()
+    failure = json.loads((broken / "FAILED").read_text())
+    assert "Traceback" in failure["traceback"]
+    report = morphbench("report", str(out))
+    assert report.returncode == 0, report.stderr[-2000:]
+    page = (out / "report" / "index.html").read_text()
+    assert "Partial sweep" in page and "0-s0 is failed" in page
+    table = pd.read_csv(out / "report" / "table2_cot.csv")
+    assert set(table["stroke_m"]) == {0.15}
+
+
+def test_a_different_sweep_into_the_same_directory_is_refused(killed_and_resumed):
+    out, _, _ = killed_and_resumed
+    result = morphbench("sweep", "--strokes", "0,0.1", "--preset", "smoke", "--out", str(out))
+    assert result.returncode == 2
+    assert "holds a different sweep" in result.stderr and "strokes_m: (0.0, 0.15) → (0.0, 0.1)" in result.stderr
+    assert result.stderr.count("\n") == 1
+    both = morphbench("sweep", str(SMOKE_TOML), "--strokes", "0", "--out", str(out))
+    assert both.returncode == 2 and "not both" in both.stderr
+
+
+def test_ray_executor_runs_a_two_run_sweep_on_a_local_ray(tmp_path):
+    pytest.importorskip("ray")
+    out = tmp_path / "ray"
+    result = morphbench("sweep", "--strokes", "0,0.15", "--preset", "smoke", "--set", "iterations=2",
+                        "--backend", "mujoco", "--terrains", "flat", "--eval-runs", "1", "--eval-duration", "1",
+                        "--executor", "ray", "--out", str(out))
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "ray: " in result.stdout
+    status = pd.read_csv(out / "status.csv")
+    assert set(status["state"]) == {"done"} and list(status["iterations_done"]) == [2, 2]
+    for name in status["run"]:
+        cot = pd.read_csv(out / "runs" / name / "eval" / "cot.csv")
+        assert len(cot) == 1 and np.isfinite(cot["duration_s"]).all()
+
+
+# --- the sweep definition, without training -------------------------------------------------------
+
+def test_committed_sweeps_load_and_match_the_issue():
+    paper = sweep_spec.load(REPO / "sweeps" / "paper.toml")
+    assert paper.strokes_m == (0.0, 0.15) and paper.preset == "paper"
+    codesign = sweep_spec.load(REPO / "sweeps" / "codesign.toml")
+    assert codesign.strokes_m == pytest.approx(tuple(np.arange(7) * 0.05)) and len(codesign.seeds) == 3
+    assert len(codesign.runs()) == 21
+    for spec in (paper, codesign, sweep_spec.load(SMOKE_TOML)):
+        sweep_spec.check(spec)
+
+
+def test_sweep_toml_round_trips(tmp_path):
+    spec = SweepSpec(strokes_m=(0.0, 0.05, 0.3), seeds=(2, 0), preset="smoke",
+                     settings=(("iterations", 3), ("task.noise.enabled", False), ("ppo.policy_hidden_layers", (8, 8))),
+                     evaluation=sweep_spec.EvaluationSpec(terrains="flat", runs=2, duration_s=1.5, seed=4))
+    path = tmp_path / "s.toml"
+    path.write_text(sweep_spec.to_toml(spec, "header line"))
+    assert sweep_spec.load(path) == spec
+    assert [run_name(s, seed) for s, seed in spec.runs()] == ["0-s2", "0.05-s2", "0.3-s2", "0-s0", "0.05-s0", "0.3-s0"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("strokes_m = [0.0, 0.5]", "between 0 and 0.3"),
+    ("strokes_m = [0.1, 0.1]", "same stroke twice"),
+    ("strokes_m = [0.1]\nseeds = [1, 1]", "distinct"),
+    ("strokes = [0.1]", "unknown key strokes"),
+    ("strokes_m = [0.1]\n[evaluation]\nruns = 'five'", "'runs' must be a whole number"),
+    ("strokes_m = [0.1", "not valid TOML"),
+])
+def test_bad_sweep_files_get_one_clear_error(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(MorphbenchError, match=message):
+        sweep_spec.load(path)
+
+
+def test_unknown_preset_or_terrain_is_refused_before_any_run_starts(tmp_path):
+    result = morphbench("sweep", "--strokes", "0", "--preset", "smoke", "--terrains", "lava", "--out", str(tmp_path / "x"))
+    assert result.returncode == 2 and "Unknown evaluation terrain lava" in result.stderr
+    assert not (tmp_path / "x" / "sweep.toml").exists()
