@@ -224,3 +224,27 @@ def test_report_cli_errors(tmp_path):
     from morphbench.cli import main
 
     assert main(["report", str(tmp_path)]) == 2
+
+
+def test_every_paper_figure_script_writes_its_artefact(synthetic_report):
+    """`python paper_figures/NAME.py DIR`, one script per artefact, each through the report's own function."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from morphbench.report import ARTEFACTS
+
+    out, _ = synthetic_report
+    scripts = sorted((Path(__file__).resolve().parents[1] / "paper_figures").glob("*.py"))
+    assert {s.stem for s in scripts} <= set(ARTEFACTS)
+    assert {"fig2_terrains", "fig4_reward", "fig5_tracking_reward", "fig8_vx", "fig9_vy", "fig10_height",
+            "table2_cot", "codesign_cot_vs_stroke"} <= {s.stem for s in scripts}
+    for script in scripts:
+        for written in (out / "report").glob(f"{script.stem}.*"):
+            written.unlink()
+        result = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, result.stderr[-2000:]
+        made = sorted(p.suffix for p in (out / "report").glob(f"{script.stem}.*"))
+        assert made in ([".pdf", ".png"], [".csv", ".md", ".tex"]), (script.stem, made)
+    usage = subprocess.run([sys.executable, str(scripts[0])], capture_output=True, text=True)
+    assert usage.returncode == 2 and "usage: python paper_figures/" in usage.stderr

@@ -38,7 +38,8 @@ def _relay(process: subprocess.Popen, name: str, print_fn: Callable[[str], None]
         print_fn(f"[{name}] {line.rstrip()}")
 
 
-def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Callable[[str], None]) -> None:
+def run_all(runs, jobs: int | None, progress, print_fn: Callable[[str], None]) -> None:
+    """Run each run's worker, at most `jobs` at a time; `progress` hears of every start and end."""
     gpus = visible_gpus()
     jobs = jobs or max(len(gpus), 1)
     if gpus and jobs > len(gpus):
@@ -58,14 +59,14 @@ def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Call
                 gpu = free_gpus.pop(0) if free_gpus else None
                 if gpu is not None:
                     env["CUDA_VISIBLE_DEVICES"] = gpu
-                on_start(run)
+                progress.on_start(run)
                 process = subprocess.Popen([sys.executable, "-m", "morphbench.sweep.worker", str(run.directory)],
                                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
                 relay = threading.Thread(target=_relay, args=(process, run.name, print_fn), daemon=True)
                 relay.start()
                 active[process] = (run, gpu, relay)
             time.sleep(0.2)
-            on_tick()
+            progress.on_tick()
             for process in [p for p in active if p.poll() is not None]:
                 run, gpu, relay = active.pop(process)
                 relay.join(timeout=5)
@@ -73,7 +74,7 @@ def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Call
                     free_gpus.append(gpu)
                 if process.returncode < 0:
                     record_failure(run, f"the run's process was killed by {_signal_name(-process.returncode)}")
-                on_finish(run)
+                progress.on_finish(run)
     finally:
         # Interrupted (Ctrl-C, SIGTERM): stop the children too; each resumes from its checkpoint.
         for process in active:

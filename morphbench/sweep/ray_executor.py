@@ -20,7 +20,8 @@ def _execute(run_dir: str) -> dict:
     return execute(run_dir)
 
 
-def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Callable[[str], None]) -> None:
+def run_all(runs, jobs: int | None, progress, print_fn: Callable[[str], None]) -> None:
+    """Run each run's worker, at most `jobs` at a time; `progress` hears of every start and end."""
     try:
         import ray
     except ImportError:
@@ -40,10 +41,10 @@ def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Call
         while queue or pending:
             while queue and len(pending) < limit:
                 run = queue.pop(0)
-                on_start(run)
+                progress.on_start(run)
                 pending[task.remote(str(run.directory.resolve()))] = run
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=5.0)
-            on_tick()
+            progress.on_tick()
             for ref in ready:
                 run = pending.pop(ref)
                 try:
@@ -52,7 +53,7 @@ def run_all(runs, jobs: int | None, on_start, on_finish, on_tick, print_fn: Call
                     from morphbench.sweep.local import record_failure
 
                     record_failure(run, f"the Ray task failed: {type(error).__name__}: {error}")
-                on_finish(run)
+                progress.on_finish(run)
     finally:
         if started_here:
             ray.shutdown()

@@ -139,6 +139,49 @@ def _duration(seconds: float) -> str:
     return f"{minutes // 60}h{minutes % 60:02d}m" if minutes >= 60 else f"{minutes} min"
 
 
+class Progress:
+    """Where every run of the sweep stands: kept in status.csv and told to the user as runs start and end."""
+
+    def __init__(self, runs: list[Run], iterations: int, out_dir: Path, todo: int, print_fn: Callable[[str], None]):
+        self.runs, self.iterations, self.out_dir, self.todo, self.print_fn = runs, iterations, out_dir, todo, print_fn
+        self.running: set[str] = set()
+        self.finished = 0
+        self.started = time.perf_counter()
+        self.last_write = time.monotonic()
+
+    def write(self) -> list[dict]:
+        rows = [run_status(run, self.iterations, self.running) for run in self.runs]
+        write_status(self.out_dir, rows)
+        self.last_write = time.monotonic()
+        return rows
+
+    def on_start(self, run: Run) -> None:
+        self.running.add(run.name)
+        self.write()
+        self.print_fn(f"starting {run.name} (stroke {run.stroke_m:g} m, seed {run.seed})")
+
+    def on_finish(self, run: Run) -> None:
+        self.running.discard(run.name)
+        self.finished += 1
+        rows = self.write()
+        row = next(r for r in rows if r["run"] == run.name)
+        done, failed = (sum(r["state"] == s for r in rows) for s in ("done", "failed"))
+        # Elapsed time per finished run already folds in how many ran side by side.
+        eta = (time.perf_counter() - self.started) / self.finished * (self.todo - self.finished)
+        detail = f": {row['error']}" if row["state"] == "failed" else ""
+        self.print_fn(f"{run.name} {row['state']}{detail}  [sweep: {done}/{len(rows)} done, {failed} failed, "
+                      f"ETA {_duration(eta)}]")
+
+    def on_tick(self) -> None:
+        """Called often by the executors: keeps status.csv's progress current during long runs."""
+        if time.monotonic() - self.last_write > STATUS_REFRESH_S:
+            self.write()
+
+    def stopped(self) -> None:
+        self.running.clear()  # finished or interrupted, nothing of this sweep runs any more
+        self.write()
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, executor: str = "local",
               print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> list[dict]:
     """Run every unfinished run of the sweep; returns the final status rows."""
@@ -152,60 +195,25 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
     try:
         runs = prepare(spec, out_dir)
         iterations = spec.train_config().iterations
-        running: set[str] = set()
-
-        def status() -> list[dict]:
-            rows = [run_status(run, iterations, running) for run in runs]
-            write_status(out_dir, rows)
-            return rows
-
-        rows = status()
+        rows = [run_status(run, iterations) for run in runs]
         todo = [run for run, row in zip(runs, rows) if row["state"] != "done"]
-        skipped = len(runs) - len(todo)
         print_fn(f"sweep {out_dir}: {len(runs)} runs ({len(spec.strokes_m)} strokes × {len(spec.seeds)} seeds), "
-                 f"{skipped} already done, {len(todo)} to run, executor {executor}")
+                 f"{len(runs) - len(todo)} already done, {len(todo)} to run, executor {executor}")
         for run, row in zip(runs, rows):
             if row["state"] == "done":
                 print_fn(f"skipping {run.name}: done")
-        started = time.perf_counter()
-        finished: list[str] = []
-
-        def on_start(run: Run) -> None:
-            running.add(run.name)
-            status()
-            print_fn(f"starting {run.name} (stroke {run.stroke_m:g} m, seed {run.seed})")
-
-        def on_finish(run: Run) -> None:
-            running.discard(run.name)
-            finished.append(run.name)
-            rows = status()
-            state = next(r for r in rows if r["run"] == run.name)
-            counts = {s: sum(r["state"] == s for r in rows) for s in ("done", "failed")}
-            # Elapsed time per finished run already folds in how many ran side by side.
-            eta = (time.perf_counter() - started) / len(finished) * (len(todo) - len(finished))
-            detail = f": {state['error']}" if state["state"] == "failed" else ""
-            print_fn(f"{run.name} {state['state']}{detail}  [sweep: {counts['done']}/{len(runs)} done, "
-                     f"{counts['failed']} failed, ETA {_duration(eta)}]")
-
-        last_refresh = [time.monotonic()]
-
-        def on_tick() -> None:
-            # Keep status.csv's progress current during long runs, without rewriting it 5 times a second.
-            if time.monotonic() - last_refresh[0] > STATUS_REFRESH_S:
-                last_refresh[0] = time.monotonic()
-                status()
-
+        progress = Progress(runs, iterations, out_dir, len(todo), print_fn)
+        progress.write()
         if todo:
             if executor == "ray":
                 from morphbench.sweep.ray_executor import run_all
             else:
                 from morphbench.sweep.local import run_all
             try:
-                run_all(todo, jobs, on_start, on_finish, on_tick, print_fn)
+                run_all(todo, jobs, progress, print_fn)
             finally:
-                running.clear()  # interrupted or not, nothing of this sweep runs any more
-                status()
-        rows = status()
+                progress.stopped()
+        rows = progress.write()
         print_fn(format_status(rows))
         return rows
     finally:

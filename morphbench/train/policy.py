@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Callable
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 from brax.training.agents.ppo import networks as ppo_networks
 
