@@ -20,6 +20,9 @@ QUANTITIES = {
     "base_height": ("desired_height", "base height [m]", "desired"),
 }
 ERROR_COLUMNS = ["terrain", "stroke_m", "rms_vx", "rms_vy", "rms_wz", "rms_height", "samples"]
+SPEED_COLUMNS = ["stroke_m", "commanded_speed_mps", "measured_speed_mps", "ratio"]
+BARELY_MOVING_RATIO = 0.25
+"""Below this fraction of the commanded speed a policy is standing, not walking: its CoT is not a gait's."""
 
 
 def plot_tracking(tracking: pd.DataFrame, quantity: str, seed: int | None = None, run: int = 0):
@@ -54,10 +57,23 @@ def plot_tracking(tracking: pd.DataFrame, quantity: str, seed: int | None = None
 def tracking_errors(tracking: pd.DataFrame) -> pd.DataFrame:
     """Root-mean-square tracking error per terrain and stroke, over every seed, run and step."""
     rows = []
-    for (terrain, stroke), part in tracking.groupby(["terrain", "stroke_m"]):
+    order = {kind: i for i, kind in enumerate(ordered_terrains(tracking["terrain"].unique()))}
+    groups = sorted(tracking.groupby(["terrain", "stroke_m"]), key=lambda item: (order[item[0][0]], item[0][1]))
+    for (terrain, stroke), part in groups:
         def rms(measured: str) -> float:
             return float(np.sqrt(np.mean((part[measured] - part[QUANTITIES[measured][0]]) ** 2)))
 
         rows.append({"terrain": terrain, "stroke_m": float(stroke), "rms_vx": rms("vx"), "rms_vy": rms("vy"),
                      "rms_wz": rms("wz"), "rms_height": rms("base_height"), "samples": len(part)})
     return pd.DataFrame(rows, columns=ERROR_COLUMNS)
+
+
+def speed_summary(tracking: pd.DataFrame) -> pd.DataFrame:
+    """Per stroke: mean commanded and measured planar speed over every terrain, run and step."""
+    rows = []
+    for stroke, part in tracking.groupby("stroke_m"):
+        commanded = float(np.hypot(part["cmd_vx"], part["cmd_vy"]).mean())
+        measured = float(np.hypot(part["vx"], part["vy"]).mean())
+        rows.append({"stroke_m": float(stroke), "commanded_speed_mps": commanded, "measured_speed_mps": measured,
+                     "ratio": measured / commanded if commanded > 0 else np.nan})
+    return pd.DataFrame(rows, columns=SPEED_COLUMNS)

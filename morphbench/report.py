@@ -270,6 +270,8 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
     if results.missing:
         parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
                      "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")
+    if not results.tracking.empty:
+        parts.append(_speed_check(results.tracking))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
     if not results.cot.empty:
         parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot)), index=True)
@@ -302,6 +304,21 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
              ".warn{background:#fff3cd;border:1px solid #e0c060;padding:.6em;margin:1em 0}pre{background:#f6f6f6;padding:.6em}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
+
+
+def _speed_check(tracking: pd.DataFrame) -> str:
+    """Say loudly when the policies stand rather than walk: a CoT table of standing robots looks like data."""
+    from morphbench.analysis.tracking import BARELY_MOVING_RATIO, speed_summary
+
+    speeds = speed_summary(tracking)
+    lines = "; ".join(f"{r.stroke_m:g} m: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
+                      for r in speeds.itertuples())
+    standing = speeds[speeds["ratio"] < BARELY_MOVING_RATIO]
+    if standing.empty:
+        return f"<p>Mean planar speed during evaluation, per stroke: {html.escape(lines)}.</p>"
+    return (f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the commanded '
+            f"speed): {html.escape(lines)}. Their CoT is the cost of standing, not of a gait; do not read the "
+            f"comparison as one of walking bodies.</div>")
 
 
 def _provenance(results: SweepResults) -> str:

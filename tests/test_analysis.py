@@ -248,3 +248,16 @@ def test_every_paper_figure_script_writes_its_artefact(synthetic_report):
         assert made in ([".pdf", ".png"], [".csv", ".md", ".tex"]), (script.stem, made)
     usage = subprocess.run([sys.executable, str(scripts[0])], capture_output=True, text=True)
     assert usage.returncode == 2 and "usage: python paper_figures/" in usage.stderr
+
+
+def test_speed_summary_and_the_standing_warning():
+    from morphbench.analysis.tracking import speed_summary
+    from morphbench.report import _speed_check
+
+    speeds = speed_summary(synthetic_tracking()).set_index("stroke_m")
+    assert speeds.loc[0.0, "commanded_speed_mps"] == pytest.approx(0.5)
+    assert speeds.loc[0.0, "measured_speed_mps"] == pytest.approx(math.hypot(0.6, 0.1))
+    assert speeds.loc[0.15, "ratio"] == pytest.approx(math.hypot(0.3, 0.2) / 0.5)
+    assert "barely move" not in _speed_check(synthetic_tracking())
+    standing = synthetic_tracking().assign(vx=0.01, vy=0.0)
+    assert "barely move" in _speed_check(standing) and "0.01 m/s of 0.50 m/s" in _speed_check(standing)
