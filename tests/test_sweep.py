@@ -204,3 +204,32 @@ def test_unknown_preset_or_terrain_is_refused_before_any_run_starts(tmp_path):
     result = morphbench("sweep", "--strokes", "0", "--preset", "smoke", "--terrains", "lava", "--out", str(tmp_path / "x"))
     assert result.returncode == 2 and "Unknown evaluation terrain lava" in result.stderr
     assert not (tmp_path / "x" / "sweep.toml").exists()
+
+
+def test_local_executor_gives_each_run_its_own_gpu(tmp_path, monkeypatch):
+    """With GPUs listed by nvidia-smi, runs go one per GPU, side by side (here the runs fail at once:
+    their directories hold no run.json, which is all this test needs to see the assignment)."""
+    from morphbench.sweep import local
+    from morphbench.sweep.runner import Progress, Run
+
+    fake_bin = tmp_path / "bin"
+    fake_bin.mkdir()
+    (fake_bin / "nvidia-smi").write_text("#!/bin/sh\necho 'GPU 0: Fake (UUID: a)'\necho 'GPU 1: Fake (UUID: b)'\n")
+    (fake_bin / "nvidia-smi").chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake_bin}:{os.environ['PATH']}")
+    monkeypatch.delenv("CUDA_VISIBLE_DEVICES", raising=False)
+    assert local.visible_gpus() == ["0", "1"]
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "3,5")
+    assert local.visible_gpus() == ["3", "5"]
+    monkeypatch.delenv("CUDA_VISIBLE_DEVICES")
+
+    runs = [Run(f"r{i}", 0.0, i, tmp_path / f"r{i}") for i in range(3)]
+    for run in runs:
+        run.directory.mkdir()
+    lines = []
+    local.run_all(runs, None, Progress(runs, 1, tmp_path, len(runs), lines.append), lines.append)
+    devices = [(run.directory / "log.txt").read_text().split("CUDA_VISIBLE_DEVICES=")[1].split()[0] for run in runs]
+    assert sorted(devices[:2]) == ["0", "1"] and devices[2] in ("0", "1")
+    assert "GPUs 0, 1: one run per GPU" in lines
+    assert all(json.loads((run.directory / "FAILED").read_text())["error"].startswith("FileNotFoundError")
+               for run in runs)

@@ -15,6 +15,8 @@ import datetime
 import fcntl
 import functools
 import json
+import os
+import socket
 import sys
 import time
 import traceback
@@ -64,7 +66,8 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         log.flush()
         print_fn(line)
 
-    say(f"--- attempt started {now()}")
+    say(f"--- attempt started {now()} on {socket.gethostname()}, "
+        f"CUDA_VISIBLE_DEVICES={os.environ.get('CUDA_VISIBLE_DEVICES', '(unset)')}")
     try:
         (run_dir / FAILED).unlink(missing_ok=True)
         run = json.loads((run_dir / RUN_FILE).read_text())
