@@ -93,7 +93,12 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         say("interrupted: rerun the sweep to resume from the last checkpoint")
         raise
     except Exception as error:  # noqa: BLE001 - a run's failure is data, recorded for the report
-        message = str(error) if isinstance(error, MorphbenchError) else f"{type(error).__name__}: {error}"
+        if isinstance(error, MorphbenchError):
+            message = str(error)
+        elif isinstance(error, BrokenPipeError):  # our stdout was the sweep's pipe: the sweep is gone
+            message = "the sweep process running this run died; rerun the sweep to resume from the checkpoint"
+        else:
+            message = f"{type(error).__name__}: {error}"
         record = {"state": "failed", "finished": now(), "wall_s": round(time.perf_counter() - started, 1),
                   "error": message, "traceback": traceback.format_exc()}
         write_text_atomically(run_dir / FAILED, json.dumps(record, indent=2))
