@@ -233,3 +233,19 @@ def test_local_executor_gives_each_run_its_own_gpu(tmp_path, monkeypatch):
     assert "GPUs 0, 1: one run per GPU" in lines
     assert all(json.loads((run.directory / "FAILED").read_text())["error"].startswith("FileNotFoundError")
                for run in runs)
+
+
+def test_a_second_sweep_process_on_the_same_directory_is_refused(tmp_path, capsys):
+    from morphbench.cli import main
+    from morphbench.files import lock_exclusively
+    from morphbench.sweep.runner import SWEEP_LOCK
+
+    out = tmp_path / "busy"
+    out.mkdir()
+    held = lock_exclusively(out / SWEEP_LOCK, "held by the test")
+    try:
+        assert main(["sweep", str(SMOKE_TOML), "--out", str(out)]) == 2
+        assert "Another morphbench sweep is running in" in capsys.readouterr().err
+        assert not (out / "sweep.toml").exists()
+    finally:
+        held.close()

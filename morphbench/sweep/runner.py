@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import fcntl
 import functools
 import json
 import math
@@ -22,7 +21,7 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_atomically, write_text_atomically
+from morphbench.files import lock_exclusively, write_atomically, write_text_atomically
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.spec import SweepSpec, run_name
 from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
@@ -49,13 +48,7 @@ def runs_of(spec: SweepSpec, out_dir: Path) -> list[Run]:
 def lock_sweep(out_dir: Path):
     """One sweep process per directory: a second one would train the same runs twice."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    handle = (out_dir / SWEEP_LOCK).open("w")
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        handle.close()
-        raise MorphbenchError(f"Another morphbench sweep is running in {str(out_dir)!r}.") from None
-    return handle
+    return lock_exclusively(out_dir / SWEEP_LOCK, f"Another morphbench sweep is running in {str(out_dir)!r}.")
 
 
 def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:

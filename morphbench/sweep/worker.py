@@ -12,7 +12,6 @@ a GPU out-of-memory or a hung compile costs one run, not the sweep.
 from __future__ import annotations
 
 import datetime
-import fcntl
 import functools
 import json
 import os
@@ -24,7 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_text_atomically
+from morphbench.files import lock_exclusively, write_text_atomically
 
 RUN_FILE, DONE, FAILED, LOG, LOCK = "run.json", "DONE", "FAILED", "log.txt", ".lock"
 
@@ -42,22 +41,12 @@ def read_marker(path: Path) -> dict | None:
         return {"error": f"unreadable {path.name}"}
 
 
-def _lock(run_dir: Path):
-    handle = (run_dir / LOCK).open("w")
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        handle.close()
-        raise MorphbenchError(f"{run_dir} is being run by another process.") from None
-    return handle
-
-
 def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
     """Run one sweep run; never raises for the run's own errors: returns the DONE or FAILED record."""
     run_dir = Path(run_dir)
     if (run_dir / DONE).exists():
         return {"state": "done", **read_marker(run_dir / DONE)}
-    lock = _lock(run_dir)
+    lock = lock_exclusively(run_dir / LOCK, f"{run_dir} is being run by another process.")
     started = time.perf_counter()
     log = (run_dir / LOG).open("a")
 
