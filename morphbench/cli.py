@@ -14,6 +14,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.files import write_atomically
 from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
 from morphbench.terrain.generators import ALL_KINDS
+from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
 EXIT_BAD_INPUT = 2
 EXIT_RUNS_FAILED = 1
@@ -285,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     train.add_argument("--stroke", required=True, metavar="M", help=f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}")
-    train.add_argument("--preset", default="quick", choices=("paper", "quick", "smoke"), help="the recipe's size (default quick)")
+    train.add_argument("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)")
     train.add_argument("--seed", default="0", metavar="N", help="seed of networks, envs and randomisation (default 0)")
     train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
     train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
@@ -339,7 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml")
     sweep.add_argument("--strokes", metavar="M1,M2", help="prismatic strokes in metres, e.g. 0,0.15")
     sweep.add_argument("--seeds", metavar="S1,S2", help="training seeds (default 0)")
-    sweep.add_argument("--preset", choices=("paper", "quick", "smoke"), help="the recipe's size (default quick)")
+    sweep.add_argument("--preset", choices=PRESETS, help="the recipe's size (default quick)")
     sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)")
     sweep.add_argument("--terrains", metavar="K1,K2", help="evaluation terrains (default all)")
     sweep.add_argument("--eval-runs", metavar="N", help="evaluation runs per terrain (default 5)")

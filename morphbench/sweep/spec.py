@@ -78,7 +78,7 @@ class SweepSpec:
 
 def run_name(stroke_m: float, seed: int) -> str:
     """`runs/<stroke>-s<seed>`, e.g. 0.15-s0; the stroke to the millimetre."""
-    return f"{stroke_m:.3f}".rstrip("0").rstrip(".") + f"-s{seed}" if stroke_m else f"0-s{seed}"
+    return f"{stroke_m:.3f}".rstrip("0").rstrip(".") + f"-s{seed}"  # 0.0 → "0.000" → "0"
 
 
 def parse_list(text: str, what: str, kind: type) -> tuple:
