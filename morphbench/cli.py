@@ -11,8 +11,9 @@ from typing import Sequence
 import numpy as np
 
 from morphbench.errors import MorphbenchError
+from morphbench.evaluate.settings import Protocol
 from morphbench.files import write_atomically
-from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
+from morphbench.morphology import MAX_STROKE_M, Morphology, parse_count, parse_number
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
@@ -118,10 +119,11 @@ def _command_train(args: argparse.Namespace) -> None:
 
 
 def _checked_run_dir(text: str, which: str) -> Path:
+    from morphbench import rundir
+
     run_dir = Path(text)
-    if not (run_dir / "config.json").is_file():
-        raise MorphbenchError(f"{text!r} is not a training run (no config.json).")
-    if not (run_dir / "checkpoints" / f"{which}.npz").is_file():
+    rundir.read_record(run_dir)
+    if not rundir.checkpoint_path(run_dir, which).is_file():
         raise MorphbenchError(f"{text!r} has no trained policy (no checkpoints/{which}.npz).")
     return run_dir
 
@@ -160,6 +162,18 @@ def _command_play(args: argparse.Namespace) -> None:
     if snapshots is not None:
         write_snapshots(frames, snapshots)
         print(f"wrote {snapshots}")
+
+
+def _command_walk(args: argparse.Namespace) -> int:
+    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    robots = parse_count(args.robots, "number of robots")
+    seed = parse_count(args.seed, "seed", minimum=0)
+    from morphbench.evaluate.walk import format_results, walk_benchmark, write_results
+
+    summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed)
+    print(format_results(summary))
+    print(f"wrote {write_results(run_dir, summary)}")
+    return 0 if summary["met"] else 1
 
 
 def _sweep_spec(args: argparse.Namespace):
@@ -305,11 +319,16 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     evaluate.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
-    evaluate.add_argument("--terrains", default="all", metavar="K1,K2", help="'all' (default) or a comma list of terrains")
-    evaluate.add_argument("--runs", default="5", metavar="N", help="runs per terrain (default 5)")
-    evaluate.add_argument("--duration", default="20", metavar="S", help="seconds per run (default 20)")
-    evaluate.add_argument("--seed", default="0", metavar="N", help="seed of commands, headings and terrains (default 0)")
-    evaluate.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    protocol = Protocol()
+    evaluate.add_argument("--terrains", default=protocol.terrains, metavar="K1,K2",
+                          help=f"'all' or a comma list of terrains (default {protocol.terrains})")
+    evaluate.add_argument("--runs", default=str(protocol.runs), metavar="N", help=f"runs per terrain (default {protocol.runs})")
+    evaluate.add_argument("--duration", default=f"{protocol.duration_s:g}", metavar="S",
+                          help=f"seconds per run (default {protocol.duration_s:g})")
+    evaluate.add_argument("--seed", default=str(protocol.seed), metavar="N",
+                          help=f"seed of commands, headings and terrains (default {protocol.seed})")
+    evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=("latest", "best"),
+                          help=f"which policy (default {protocol.checkpoint})")
     evaluate.set_defaults(handler=_command_evaluate)
 
     play = commands.add_parser(
@@ -325,6 +344,22 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
     play.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
     play.set_defaults(handler=_command_play)
+
+    walk = commands.add_parser(
+        "walk",
+        help="the walking benchmark: forward, sideways and turning on flat ground",
+        description=(
+            "Does the policy walk? 32 robots on flat ground, the deterministic policy, commanded forward "
+            "0.5 m/s, sideways 0.3 m/s and yaw 0.5 rad/s in turn for 10 s each: distance along each "
+            "command, RMS velocity error after the first second, falls. Writes RUN_DIR/walk.json; "
+            "exits 1 when the quick preset's targets are not met."
+        ),
+    )
+    walk.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    walk.add_argument("--robots", default="32", metavar="N", help="robots per command (default 32)")
+    walk.add_argument("--seed", default="123", metavar="N", help="seed of spawn points and headings (default 123)")
+    walk.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    walk.set_defaults(handler=_command_walk)
 
     sweep = commands.add_parser(
         "sweep",

@@ -65,3 +65,11 @@ def parse_number(text: str, what: str) -> float:
         return float(text)
     except ValueError:
         raise MorphbenchError(f"The {what} must be a number, got {text!r}.") from None
+
+
+def parse_count(text: str, what: str, minimum: int = 1) -> int:
+    """A CLI whole number (a count or a seed): finite, integral, at least `minimum`, below 2**63."""
+    value = parse_number(text, what)
+    if not value.is_integer() or not minimum <= value < 2**63:
+        raise MorphbenchError(f"The {what} must be a whole number of at least {minimum}, got {text!r}.")
+    return int(value)

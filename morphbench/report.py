@@ -20,6 +20,7 @@ from typing import Callable
 
 import pandas as pd
 
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.files import write_atomically, write_text_atomically
 from morphbench.results import SweepResults, check_recipes, load_sweep
@@ -323,7 +324,7 @@ def _speed_check(tracking: pd.DataFrame) -> str:
 
 def _provenance(results: SweepResults) -> str:
     for name in results.runs["run_name"]:
-        path = results.directory / "runs" / name / "config.json"
+        path = rundir.config_path(results.directory / "runs" / name)
         if path.exists():
             record = json.loads(path.read_text())
             return json.dumps({k: record.get(k) for k in ("code", "libraries", "device", "backend")}, indent=2)

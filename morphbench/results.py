@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
@@ -50,10 +51,10 @@ def load_sweep(directory: str | Path) -> SweepResults:
     run_rows, metrics, cot, tracking, missing = [], [], [], [], []
     for run in runs_of(spec, directory):
         status = run_status(run, iterations)
-        config_path = run.directory / "config.json"
+        config_path = rundir.config_path(run.directory)
         config = json.loads(config_path.read_text()) if config_path.exists() else {}
         keys = {"run_name": run.name, "stroke_m": run.stroke_m, "seed": run.seed}
-        metrics_path = run.directory / "metrics.csv"
+        metrics_path = run.directory / rundir.METRICS
         frame = pd.read_csv(metrics_path) if metrics_path.exists() and status["iterations_done"] else None
         if frame is not None:
             metrics.append(frame.assign(**keys))
@@ -64,7 +65,7 @@ def load_sweep(directory: str | Path) -> SweepResults:
                          "num_timesteps": config.get("num_timesteps"),
                          "train_wall_s": float(frame["wall_s"].iloc[-1]) if frame is not None else 0.0,
                          "error": status["error"]})
-        eval_dir = run.directory / "eval"
+        eval_dir = run.directory / rundir.EVAL
         if status["state"] == "done" and (eval_dir / "cot.csv").exists():
             # cot.csv's seed is the command seed; here `seed` is the training seed.
             rows = pd.read_csv(eval_dir / "cot.csv").rename(columns={"seed": "eval_seed"}).assign(**keys)

@@ -200,3 +200,38 @@ def test_training_wrapper_is_vmap_only(curriculum_env):
     assert isinstance(wrapped, VmapWrapper) and wrapped.env is curriculum_env.env
     with pytest.raises(MorphbenchError, match="repeats no actions"):
         wrap_for_training(curriculum_env.env, episode_length=1000, action_repeat=2)
+
+
+def test_flat_ground_is_a_plane_and_other_terrains_a_height_field(flat_mujoco, curriculum_env):
+    import mujoco
+
+    for runner in (flat_mujoco[0.15], curriculum_env):
+        model, layout = runner.env.physics._model, runner.env.layout
+        expected = mujoco.mjtGeom.mjGEOM_PLANE if runner is flat_mujoco[0.15] else mujoco.mjtGeom.mjGEOM_HFIELD
+        assert model.geom_type[layout.terrain_geom] == expected
+    # Standing on the plane, each foot has exactly one contact and the scan reads the base height.
+    runner = flat_mujoco[0.15]
+    state, _ = runner.hold(runner.start(FLAT_ROBOTS), 50)
+    np.testing.assert_array_equal(np.asarray(state.pipeline_state.sensordata[:, runner.env.layout.foot_contact_adr]), 1)
+    heights = state.obs[:, part_slices(runner.env._parts)["heights"]] / 5.0 + runner.env.config.height_obs_offset_m
+    np.testing.assert_allclose(heights, np.asarray(state.pipeline_state.qpos[:, 2:3]).repeat(231, 1), atol=1e-5)
+
+
+def test_commands_include_zeros_and_a_dead_band():
+    env = morphbench.make_env(0.15, "flat", "mujoco", **QUIET)
+    commands = np.asarray(jax.vmap(env._sample_command)(jax.random.split(jax.random.PRNGKey(0), 4000)))
+    planar = np.linalg.norm(commands[:, :2], axis=1)
+    assert not np.any((planar > 0) & (planar < env.config.commands.dead_band_mps))
+    all_zero = np.all(commands == 0, axis=1).mean()
+    assert 0.08 < all_zero < 0.12  # zero_probability 0.1
+    assert np.abs(commands[:, 0]).max() > 0.95 and np.abs(commands[:, 2]).max() > 0.95  # the ranges are kept
+
+
+def test_standing_still_earns_no_air_time_charge(flat_mujoco, curriculum_env):
+    """A standing robot asked to walk is not charged for feet that flicker out of contact."""
+    for runner in (flat_mujoco[0.15], curriculum_env):
+        state = runner.start(FLAT_ROBOTS if runner is flat_mujoco[0.15] else CURRICULUM_ROBOTS)
+        state = runner.env.set_command(state, jnp.array([0.5, 0.0, 0.0]))
+        _, trajectory = runner.hold(state, runner.env.config.steps(3.0))
+        air_time = np.array([np.asarray(s.metrics["reward/feet_air_time"]) for s in trajectory])
+        assert np.all(air_time >= 0.0)

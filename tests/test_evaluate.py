@@ -13,6 +13,7 @@ import morphbench
 from morphbench.cli import main
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import COT_COLUMNS, MIN_COMMAND_SPEED_MPS, evaluate, evaluation_commands
+from morphbench.evaluate.settings import evaluation_task
 
 TRACKING_COLUMNS = {"t", "terrain", "run", "cmd_vx", "cmd_vy", "cmd_wz", "vx", "vy", "wz", "base_height",
                     "desired_height", "fl_ext", "fr_ext", "hl_ext", "hr_ext"}
@@ -90,7 +91,36 @@ def test_unknown_terrains_and_runs_without_a_policy_are_clear_errors(smoke_run, 
     assert "not a training run" in capsys.readouterr().err
     (tmp_path / "config.json").write_text("{}")
     assert main(["evaluate", str(tmp_path)]) == 2
+    assert "is not a morphbench run record" in capsys.readouterr().err
+    (tmp_path / "config.json").write_text((smoke_run / "config.json").read_text())
+    assert main(["evaluate", str(tmp_path)]) == 2
     assert "no trained policy" in capsys.readouterr().err
+
+
+def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
+    """A run trained with changed task settings is evaluated on its own task, with only the
+    protocol's changes (no noise, randomisation, pushes or resampled commands) on top."""
+    from morphbench.evaluate.protocol import evaluation_env, run_task
+    from morphbench.evaluate.walk import WALK_COMMANDS, walk_benchmark
+    from morphbench.train.config import resolve_config
+    from morphbench.train.policy import read_run_config
+    from morphbench.train.runner import train
+
+    settings = {"iterations": 1, "task.action_scale_rad": 0.3, "task.commands.vx_mps": (-0.4, 0.6),
+                "task.noise.joint_vel_radps": 0.5}
+    run = train(0.0, resolve_config("smoke", settings), tmp_path / "run", backend="mujoco", print_fn=lambda _: None)
+    env, *_ = evaluation_env(0.0, "eval:flat", 0, run_task(read_run_config(run)))
+    assert env.config.action_scale_rad == 0.3 and env.config.commands.vx_mps == (-0.4, 0.6)
+    np.testing.assert_allclose(env.layout.action_scale, 0.3)
+    assert env.config.noise.joint_vel_radps == 0.5 and not env.config.noise.enabled
+    assert not env.config.randomization.enabled and env.config.commands.resample_s is None
+    assert not env.config.auto_reset
+    summary = walk_benchmark(run, robots=4, duration_s=1.0, commands=WALK_COMMANDS[:1])
+    walk_env, *_ = evaluation_env(0.0, "flat", 0, run_task(read_run_config(run)), spawn_at_centre=False)
+    assert walk_env.config.action_scale_rad == 0.3
+    forward = summary["results"][0]
+    assert forward["command"] == "forward" and forward["robots"] == 4 and forward["target"] == 0.5
+    assert abs(forward["mean_along"]) < 0.3  # one iteration of training does not walk
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
@@ -112,7 +142,8 @@ def test_reaching_the_time_limit_is_not_a_fall(evaluated):
     # The default pose (zero action) stands; running past the task's 20 s episode must not flag it.
     from morphbench.evaluate.protocol import rollout, tables
 
-    data = rollout(lambda obs: np.zeros((obs.shape[0], 16), np.float32), 0.15, "flat", runs=2, duration_s=20.1, seed=1)
+    data = rollout(lambda obs: np.zeros((obs.shape[0], 16), np.float32), 0.15, "flat", runs=2, duration_s=20.1, seed=1,
+                   task=tuple(sorted(evaluation_task({}).items())))
     rows, frame = tables(data, "flat", 1, 0.15)
     assert [r["fell"] for r in rows] == [False, False]
     assert [r["duration_s"] for r in rows] == [pytest.approx(20.1), pytest.approx(20.1)]

@@ -29,6 +29,10 @@ class CommandConfig:
     """Yaw-rate range [rad/s]."""
     resample_s: float | None = 10.0
     """Draw a new command every this many seconds within an episode; None keeps one per episode."""
+    zero_probability: float = 0.1
+    """Share of commands that are zero, so the robot learns to stand on command (MuJoCo Playground)."""
+    dead_band_mps: float = 0.2
+    """A planar command slower than this becomes zero (legged_gym): too slow to walk, so stand."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,21 +83,24 @@ class CurriculumConfig:
 class RewardScales:
     """Weight of each reward term (per second: the env multiplies by the control step).
 
-    Set a weight to 0 to switch a term off; terms never depend on each other's weights.
+    Set a weight to 0 to switch a term off; terms never depend on each other's weights. Every
+    preset trains with these: the paper's terms, weighted so that, at the initial policy's
+    spread, the penalties cost about a third of what tracking earns (docs/learning.md). With
+    legged_gym's weights they cost five times more and the robot learned to stand.
     """
 
     tracking_lin_vel: float = 1.0
     tracking_ang_vel: float = 0.5
-    base_height: float = -50.0
-    orientation: float = -5.0
-    lin_vel_z: float = -2.0
-    ang_vel_xy: float = -0.05
-    torques: float = -0.1
+    base_height: float = -10.0
+    orientation: float = -1.0
+    lin_vel_z: float = -0.5
+    ang_vel_xy: float = -0.02
+    torques: float = -0.01
     """On Σ (τ_i / τ_max_i)²: normalised by each actuator's limit so newton and newton-metre
-    actuators count alike (legged_gym's -1e-5 Σ τ² is about -0.13 of this for Spot's knee)."""
+    actuators count alike."""
     action_rate: float = -0.01
-    collision: float = -1.0
-    feet_air_time: float = 1.0
+    collision: float = -0.25
+    feet_air_time: float = 0.1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,7 +118,12 @@ class TaskConfig:
     """σ of exp(−‖v − v*‖² / σ²) [m/s, rad/s]; σ² = 0.25 as in legged_gym."""
     desired_base_height_m: float = 0.47
     """Above the mean ground height under the scan; Spot stands at 0.47–0.48 m on its home pose."""
-    feet_air_time_target_s: float = 0.5
+    feet_air_time_target_s: float = 0.1
+    """Flights longer than this are rewarded, shorter ones charged (MuJoCo Playground's Spot;
+    legged_gym's 0.5 s charged Spot's natural trot)."""
+    feet_air_time_min_s: float = 0.06
+    """A touch-down ends a flight only if the foot was off the ground this long (3 control steps):
+    shorter gaps are contact flicker of a standing foot, not steps."""
     height_obs_offset_m: float = 0.5
     """The scan is observed as clip(base z − ground − offset, −1, 1) (legged_gym)."""
     blow_up_velocity: float = 100.0

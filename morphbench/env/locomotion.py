@@ -115,7 +115,9 @@ class LocomotionEnv(Env):
 
         foot_contact = sensors[layout.foot_contact_adr] > 0
         touching = foot_contact | info["last_foot_contact"]  # legged_gym's filter for missed contacts
-        first_contact = (info["air_time_s"] > 0.0) & touching
+        # A touch-down counts only after a real flight: a standing foot flickering out of contact
+        # for a step or two is neither charged nor rewarded (its air time still restarts).
+        first_contact = (info["air_time_s"] >= config.feet_air_time_min_s) & touching
         air_time = info["air_time_s"] + config.control_dt_s
 
         inputs = RewardInputs(
@@ -203,9 +205,13 @@ class LocomotionEnv(Env):
 
     def _sample_command(self, rng: jax.Array) -> jax.Array:
         c = self.config.commands
+        draw_key, zero_key = jax.random.split(rng)
         low = jnp.array([c.vx_mps[0], c.vy_mps[0], c.wz_radps[0]])
         high = jnp.array([c.vx_mps[1], c.vy_mps[1], c.wz_radps[1]])
-        return jax.random.uniform(rng, (3,), minval=low, maxval=high)
+        command = jax.random.uniform(draw_key, (3,), minval=low, maxval=high)
+        slow = jnp.linalg.norm(command[:2]) < c.dead_band_mps
+        command = command.at[:2].set(jnp.where(slow, 0.0, command[:2]))
+        return jnp.where(jax.random.uniform(zero_key) < c.zero_probability, 0.0, command)
 
     def _push(self, rng: jax.Array, steps: jax.Array) -> jax.Array:
         r = self.config.randomization

@@ -15,7 +15,7 @@ import numpy as np
 
 from morphbench import robot_names as names
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.protocol import evaluation_commands, evaluation_env
+from morphbench.evaluate.protocol import evaluation_commands, evaluation_env, run_task
 from morphbench.files import write_atomically
 from morphbench.train.policy import load_policy, read_run_config
 
@@ -29,7 +29,7 @@ def render_frames(run_dir: str | Path, kind: str, duration_s: float = 10.0, seed
 
     record = read_run_config(run_dir)
     policy = load_policy(run_dir, which)
-    env, reset, step, _ = evaluation_env(float(record["stroke_m"]), kind, seed, 1)
+    env, reset, step, _ = evaluation_env(float(record["stroke_m"]), f"eval:{kind}", seed, run_task(record))
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     model = env.physics._model

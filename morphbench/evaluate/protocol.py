@@ -23,10 +23,12 @@ import numpy as np
 import pandas as pd
 
 from morphbench import robot_names as names
+from morphbench import rundir
 from morphbench.env import make_env
 from morphbench.env.config import CommandConfig
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.cot import cost_of_transport
+from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import write_atomically
 from morphbench.terrain.generators import EVALUATION_KINDS
 from morphbench.train.policy import load_policy, read_run_config
@@ -51,12 +53,18 @@ def evaluation_commands(seed: int, runs: int, ranges: CommandConfig = CommandCon
     return commands
 
 
+def run_task(record: dict) -> tuple[tuple[str, object], ...]:
+    """The task a run trained on, with the protocol's changes (`settings.TASK_CHANGES`), hashable."""
+    return tuple(sorted(evaluation_task(rundir.task_overrides(record)).items()))
+
+
 @functools.lru_cache(maxsize=16)
-def evaluation_env(stroke_m: float, kind: str, seed: int, runs: int):
-    """The env and its compiled functions for one terrain (cached: compiling takes seconds)."""
-    env = make_env(stroke_m, f"eval:{kind}", "mujoco", seed=seed, auto_reset=False, spawn_at_centre=True,
-                   terrain_seed=seed, **{"noise.enabled": False, "randomization.enabled": False,
-                                         "commands.resample_s": None})
+def evaluation_env(stroke_m: float, terrain: str, seed: int, task: tuple[tuple[str, object], ...],
+                   spawn_at_centre: bool = True):
+    """The env of a run's task (`run_task`) on `terrain` ('eval:KIND' or a training terrain) and
+    its compiled functions (cached: compiling takes seconds)."""
+    env = make_env(stroke_m, terrain, "mujoco", seed=seed, **{**dict(task), "spawn_at_centre": spawn_at_centre,
+                                                               "terrain_seed": seed})
     return env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)), jax.jit(jax.vmap(env.base_height_m))
 
 
@@ -69,9 +77,22 @@ def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
     ], -2)
 
 
-def rollout(policy: Callable, stroke_m: float, kind: str, runs: int, duration_s: float, seed: int) -> dict:
-    """Run the protocol on one terrain; returns per-step arrays [T, runs, ...]."""
-    env, reset, step, base_height = evaluation_env(stroke_m, kind, seed, runs)
+def yaw_frame_velocities(qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, ...]:
+    """vx, vy [m/s] of the base in its yaw frame, ωz [rad/s] about world z, and the yaw [rad]."""
+    shape = qpos.shape[:-1]
+    rotation = _rotation_matrices(qpos[..., 3:7].reshape(-1, 4)).reshape(shape + (3, 3))
+    yaw = np.arctan2(rotation[..., 1, 0], rotation[..., 0, 0])
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    vx = cos * qvel[..., 0] + sin * qvel[..., 1]  # the free joint's linear velocity is in the world frame
+    vy = -sin * qvel[..., 0] + cos * qvel[..., 1]
+    wz = np.einsum("...ij,...j->...i", rotation, qvel[..., 3:6])[..., 2]  # its angular velocity in the body's
+    return vx, vy, wz, yaw
+
+
+def rollout(policy: Callable, stroke_m: float, kind: str, runs: int, duration_s: float, seed: int,
+            task: tuple[tuple[str, object], ...]) -> dict:
+    """Run the protocol on one terrain with the run's task (`run_task`); per-step arrays [T, runs, ...]."""
+    env, reset, step, base_height = evaluation_env(stroke_m, f"eval:{kind}", seed, task)
     commands = evaluation_commands(seed, runs, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
@@ -101,12 +122,7 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     layout = env.layout
     qpos, qvel = data["qpos"], data["qvel"]
     steps, runs = data["fell"].shape
-    rotation = _rotation_matrices(qpos[..., 3:7].reshape(-1, 4)).reshape(steps, runs, 3, 3)
-    yaw = np.arctan2(rotation[..., 1, 0], rotation[..., 0, 0])
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    vx = cos * qvel[..., 0] + sin * qvel[..., 1]  # world velocity in the base's yaw frame
-    vy = -sin * qvel[..., 0] + cos * qvel[..., 1]
-    wz = np.einsum("trij,trj->tri", rotation, qvel[..., 3:6])[..., 2]  # yaw rate, world z
+    vx, vy, wz, _ = yaw_frame_velocities(qpos, qvel)
     speed = np.hypot(qvel[..., 0], qvel[..., 1])
     joint_velocity = qvel[..., layout.joint_qvel_adr]
     slides = [(name, adr) for name, adr in zip(names.actuated_joint_names(stroke_m > 0), layout.joint_qpos_adr)
@@ -135,8 +151,8 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     return rows, pd.concat(frames, ignore_index=True)
 
 
-def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = 5,
-             duration_s: float = 20.0, seed: int = 0, which: str = "latest",
+def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
+             duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
              print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
     """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet."""
     run_dir = Path(run_dir)
@@ -145,9 +161,10 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
         raise MorphbenchError("--runs must be at least 1 and --duration positive.")
     policy = load_policy(run_dir, which)
     stroke_m = float(record["stroke_m"])
+    task = run_task(record)
     cot_rows, tracking = [], []
     for number, kind in enumerate(terrains, 1):
-        rows, frame = tables(rollout(policy, stroke_m, kind, runs, duration_s, seed), kind, seed, stroke_m)
+        rows, frame = tables(rollout(policy, stroke_m, kind, runs, duration_s, seed, task), kind, seed, stroke_m)
         cot_rows += rows
         tracking.append(frame)
         fell = sum(r["fell"] for r in rows)
@@ -155,7 +172,7 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
         mean_cot = float(np.mean(stood)) if stood else float("nan")
         print_fn(f"[{number}/{len(terrains)}] {kind:<17} CoT {mean_cot:6.3f} (runs that stood)  "
                  f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}")
-    out = run_dir / "eval"
+    out = run_dir / rundir.EVAL
     out.mkdir(exist_ok=True)
     cot = pd.DataFrame(cot_rows, columns=COT_COLUMNS)
     write_atomically(out / "cot.csv", lambda tmp: cot.to_csv(tmp, index=False))

@@ -27,20 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from morphbench.errors import MorphbenchError
+from morphbench.evaluate.settings import Protocol
 from morphbench.morphology import Morphology
 
 
-@dataclasses.dataclass(frozen=True)
-class EvaluationSpec:
-    """The evaluation protocol (`morphbench evaluate`); defaults are the paper's."""
-
-    terrains: str = "all"
-    """'all' or a comma list of evaluation terrains."""
-    runs: int = 5
-    duration_s: float = 20.0
-    seed: int = 0
-    """Command seed, shared by every run of the sweep: paired comparisons need the same commands."""
-    checkpoint: str = "latest"
+EvaluationSpec = Protocol
+"""A sweep's `[evaluation]` table is the evaluation protocol's settings."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -51,6 +51,11 @@ class HeightField:
         return (self.origin_xy_m[0] + width / 2, self.origin_xy_m[1] + depth / 2)
 
     @property
+    def is_flat(self) -> bool:
+        """Every vertex at one height: the field is a plane."""
+        return bool(np.all(self.heights_m == self.heights_m.flat[0]))
+
+    @property
     def nbytes(self) -> int:
         """Memory of the heights as MuJoCo (and MJX) store them: one float32 per vertex."""
         return self.heights_m.size * 4
@@ -175,12 +180,28 @@ def showcase_map(
 
 
 def attach_to_spec(spec: mujoco.MjSpec, heightfield: HeightField, friction: float = 1.0) -> None:
-    """Replace the scene's floor plane (if any) by the height field, with the floor's contact settings."""
+    """Replace the scene's floor plane (if any) by the terrain, with the floor's contact settings.
+
+    A field of one constant height becomes a plane at that height: the same surface, but a foot
+    gets exactly one contact on a plane against about two on a height field's triangles, so flat
+    ground steps 1.7 times faster (docs/benchmarks.md). Either way the geom is `TERRAIN_GEOM`, so
+    sensors, contacts and the height scan (which reads `heightfield`) do not know which it is.
+    """
     floor = next((g for g in spec.geoms if g.name == names.FLOOR_GEOM), None)
     material = ""
     if floor is not None:
         material = floor.material
         spec.delete(floor)
+    contact = dict(contype=0, conaffinity=1, condim=3, friction=[friction, 0.005, 0.0001], material=material)
+    if heightfield.is_flat:
+        spec.worldbody.add_geom(
+            name=names.TERRAIN_GEOM,
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[0.0, 0.0, 0.05],  # infinite; the third number is only the rendering grid
+            pos=[0.0, 0.0, float(heightfield.heights_m.flat[0])],
+            **contact,
+        )
+        return
     data, size, z_low = heightfield.mujoco_hfield()
     nrow, ncol = data.shape
     spec.add_hfield(name=HFIELD_NAME, size=size, nrow=nrow, ncol=ncol, userdata=data.ravel().tolist())
@@ -190,9 +211,5 @@ def attach_to_spec(spec: mujoco.MjSpec, heightfield: HeightField, friction: floa
         type=mujoco.mjtGeom.mjGEOM_HFIELD,
         hfieldname=HFIELD_NAME,
         pos=[centre_x, centre_y, z_low],
-        material=material,
-        contype=0,
-        conaffinity=1,
-        condim=3,
-        friction=[friction, 0.005, 0.0001],
+        **contact,
     )

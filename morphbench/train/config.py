@@ -30,10 +30,13 @@ class PPOConfig:
     entropy_cost: float = 0.01
     discounting: float = 0.99
     gae_lambda: float = 0.95
+    learning_rate_schedule: str = "adaptive_kl"
+    """'adaptive_kl' (the paper: rsl_rl's schedule, ×1.5 or ÷1.5 per minibatch towards desired_kl)
+    or 'constant' (learning_rate throughout)."""
     desired_kl: float = 0.01
-    """Target of the adaptive learning rate (rsl_rl's schedule: ×1.5 or ÷1.5 per minibatch)."""
+    """Target of the adaptive learning rate."""
     learning_rate: float = 1e-3
-    """Initial learning rate (rsl_rl)."""
+    """Initial learning rate (rsl_rl); the whole run's with the constant schedule."""
     min_learning_rate: float = 1e-5
     max_learning_rate: float = 1e-2
     clipping_epsilon: float = 0.2
@@ -44,7 +47,9 @@ class PPOConfig:
     value_hidden_layers: tuple[int, ...] = (512, 256, 128)
     activation: str = "elu"
     normalize_observations: bool = True
-    init_noise_std: float = 1.0
+    # No initial-std setting: Brax's tanh-normal policy takes its spread from the network's output
+    # (softplus + 0.001), about 0.69 before the tanh at the start; the entropy cost is what
+    # narrows or holds it (docs/learning.md).
 
     @property
     def batch_size(self) -> int:
@@ -75,16 +80,24 @@ class TrainConfig:
         return self.iterations * self.ppo.env_steps_per_iteration
 
 
+LEARNING_RATE_SCHEDULES = ("adaptive_kl", "constant")
+
 PRESETS: dict[str, TrainConfig] = {
     # Table I on the curriculum, for a GPU: 1500 iterations as in legged_gym (≈ 74 M env steps).
     "paper": TrainConfig(preset="paper", ppo=PPOConfig(), iterations=1500),
-    # Sized for a 2-core CPU (docs/benchmarks.md): flat ground, smaller networks, 1024 robots.
+    # Sized for a 2-core CPU (docs/learning.md): flat ground, smaller networks, and 256 robots, so
+    # that the 4.9 M env steps it affords buy 800 PPO updates rather than 200. A constant learning
+    # rate and a small entropy cost let the spread narrow; the paper's 0.01 holds it at 0.7.
     "quick": TrainConfig(
         preset="quick",
-        ppo=PPOConfig(num_envs=1024, unroll_length=24, policy_hidden_layers=(128, 128),
-                      value_hidden_layers=(256, 256)),
-        iterations=170,  # ≈ 4.2 M env steps, under 20 minutes at ≈ 4,000 steps/s on 2 cores
+        ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
+                      value_hidden_layers=(256, 256), entropy_cost=0.001,
+                      learning_rate_schedule="constant", learning_rate=3e-4),
+        iterations=800,  # ≈ 4.9 M env steps, about 13 minutes on two quiet cores
         terrain="flat",
+        # On flat ground the 231 scan points all read the base height: their independent noise
+        # made 79% of the observation pure noise, and with it the quick budget did not walk.
+        task_overrides=(("noise.height_m", 0.0),),
         checkpoint_every=10,
     ),
     # Every artefact in about two minutes on a CPU: for tests and CI, learns nothing useful.
@@ -115,6 +128,8 @@ def resolve_config(preset: str, settings: dict[str, Any] | None = None) -> Train
     config = dataclasses.replace(config, task_overrides=tuple(sorted(task.items())))
     if config.ppo.num_envs % config.ppo.num_minibatches:
         raise MorphbenchError("ppo.num_envs must be a multiple of ppo.num_minibatches.")
+    if config.ppo.learning_rate_schedule not in LEARNING_RATE_SCHEDULES:
+        raise MorphbenchError(f"ppo.learning_rate_schedule must be one of {', '.join(LEARNING_RATE_SCHEDULES)}.")
     if config.iterations < 1 or config.checkpoint_every < 1:
         raise MorphbenchError("iterations and checkpoint_every must be at least 1.")
     return config

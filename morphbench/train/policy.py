@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Callable
 
@@ -10,6 +9,7 @@ import jax
 import numpy as np
 from brax.training.agents.ppo import networks as ppo_networks
 
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.files import write_atomically
 from morphbench.train import checkpoint
@@ -24,15 +24,15 @@ from morphbench.train.ppo import (
 
 
 def read_run_config(run_dir: str | Path) -> dict:
-    path = Path(run_dir) / "config.json"
-    if not path.is_file():
-        raise MorphbenchError(f"{str(run_dir)!r} is not a training run (no config.json).")
-    return json.loads(path.read_text())
+    """The run's record (config.json); `morphbench.rundir.read_record`."""
+    return rundir.read_record(run_dir)
 
 
 def _ppo_config(record: dict) -> PPOConfig:
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in record["train"]["ppo"].items()}
-    return PPOConfig(**values)
+    try:
+        return PPOConfig(**rundir.ppo_settings(record))
+    except TypeError as error:
+        raise MorphbenchError(f"The run's PPO settings do not fit this morphbench ({error}).") from None
 
 
 def _load(run_dir: str | Path, which: str):
@@ -41,7 +41,7 @@ def _load(run_dir: str | Path, which: str):
     config = _ppo_config(record)
     network = make_network(record["observation_size"], record["action_size"], config)
     template = initial_training_state(network, make_optimizer(config), record["observation_size"], 0)
-    state = checkpoint.load(Path(run_dir) / "checkpoints" / f"{which}.npz", template)
+    state = checkpoint.load(rundir.checkpoint_path(run_dir, which), template)
     return state, record, config, network
 
 

@@ -49,7 +49,6 @@ def make_network(observation_size: int, action_size: int, config: PPOConfig) -> 
         policy_hidden_layer_sizes=config.policy_hidden_layers,
         value_hidden_layer_sizes=config.value_hidden_layers,
         activation=ACTIVATIONS[config.activation],
-        init_noise_std=config.init_noise_std,
     )
 
 
@@ -145,10 +144,13 @@ class Learner:
             optimizer_state, params, key = carry
             key, loss_key = jax.random.split(key)
             (_, metrics), grads = self._loss_and_grad(params, state.normalizer_params, batch, loss_key)
-            optimizer_state, lr = ppo_optimizer.adaptive_kl_learning_rate(
-                optimizer_state, metrics["kl_mean"], config.desired_kl,
-                min_learning_rate=config.min_learning_rate, max_learning_rate=config.max_learning_rate,
-            )
+            if config.learning_rate_schedule == "adaptive_kl":
+                optimizer_state, lr = ppo_optimizer.adaptive_kl_learning_rate(
+                    optimizer_state, metrics["kl_mean"], config.desired_kl,
+                    min_learning_rate=config.min_learning_rate, max_learning_rate=config.max_learning_rate,
+                )
+            else:
+                lr = jnp.asarray(config.learning_rate)
             updates, optimizer_state = self.optimizer.update(grads, optimizer_state)
             params = optax.apply_updates(params, updates)
             return (optimizer_state, params, key), {**metrics, "learning_rate": lr}

@@ -1,11 +1,4 @@
-"""`morphbench train`: one training run in one run directory, resumable.
-
-    RUN_DIR/config.json          resolved config, recipe hash, provenance
-    RUN_DIR/model/               the URDF and MJCF trained on
-    RUN_DIR/metrics.csv          one row per iteration
-    RUN_DIR/tensorboard/         the same numbers as TensorBoard events
-    RUN_DIR/checkpoints/         latest.npz and best.npz (the whole training state, no pickle)
-"""
+"""`morphbench train`: one training run in one run directory (`morphbench.rundir`), resumable."""
 
 from __future__ import annotations
 
@@ -21,6 +14,7 @@ from typing import Any, Callable
 import jax
 import numpy as np
 
+from morphbench import rundir
 from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.files import write_text_atomically
@@ -38,6 +32,7 @@ FIRST_COLUMNS = ("iteration", "env_steps", "wall_s", "episode_reward", "episode_
 
 def config_record(stroke_m: float, config: TrainConfig, seed: int, backend: str, env) -> dict[str, Any]:
     return {
+        "schema_version": rundir.SCHEMA_VERSION,
         "stroke_m": stroke_m,
         "seed": seed,
         "preset": config.preset,
@@ -67,7 +62,7 @@ class MetricsLog:
     """metrics.csv (one row per iteration, flushed at once) and TensorBoard events."""
 
     def __init__(self, run_dir: Path, keep_through_iteration: int):
-        self.path = run_dir / "metrics.csv"
+        self.path = run_dir / rundir.METRICS
         rows = [r for r in _read_rows(self.path) if int(r["iteration"]) <= keep_through_iteration]
         self.columns: list[str] | None = list(rows[0].keys()) if rows else None
         self.wall_s = float(rows[-1]["wall_s"]) if rows else 0.0
@@ -83,7 +78,7 @@ class MetricsLog:
             self.path.unlink()
         from tensorboardX import SummaryWriter
 
-        self.tensorboard = SummaryWriter(str(run_dir / "tensorboard"), purge_step=keep_through_iteration + 1)
+        self.tensorboard = SummaryWriter(str(run_dir / rundir.TENSORBOARD), purge_step=keep_through_iteration + 1)
 
     def append(self, row: dict[str, float]) -> None:
         if self.columns is None:
@@ -118,20 +113,20 @@ def train(
 ) -> Path:
     """Train one morphology; returns the run directory. Resumes from checkpoints/latest.npz."""
     run_dir = Path(run_dir)
-    checkpoints = run_dir / "checkpoints"
+    checkpoints = run_dir / rundir.CHECKPOINTS
     if (checkpoints / LATEST).exists() and not resume:
         raise MorphbenchError(f"{str(run_dir)!r} already holds a run; pass --resume to continue it.")
     morphology = Morphology(stroke_m)
     env = make_env(stroke_m, config.terrain, backend, seed, morphology=morphology, **dict(config.task_overrides))
     record = config_record(stroke_m, config, seed, env.backend, env)
-    config_path = run_dir / "config.json"
+    config_path = rundir.config_path(run_dir)
     if resume and config_path.exists():
         previous = read_run_config(run_dir)
         if (previous["recipe_hash"], previous["stroke_m"], previous["seed"]) != (
             record["recipe_hash"], stroke_m, seed):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, stroke or seed.")
     checkpoints.mkdir(parents=True, exist_ok=True)
-    write_model(morphology, run_dir / "model")
+    write_model(morphology, run_dir / rundir.MODEL)
     write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
 
     learner = Learner(wrap_for_training(env), config.ppo)

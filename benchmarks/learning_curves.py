@@ -1,0 +1,83 @@
+"""Learning curves of several training runs side by side, and their table (docs/learning.md).
+
+Usage: python benchmarks/learning_curves.py OUT.png LABEL=RUN_DIR [LABEL=RUN_DIR ...]
+
+Plots, against env steps, the linear and yaw tracking rewards (the share of the maximum earned per
+step), the episode length and the policy's mean spread, one line per run; prints a Markdown table
+of each run's budget, final tracking and walking benchmark (RUN_DIR/walk.json, from `morphbench walk`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from morphbench import rundir  # noqa: E402
+
+PANELS = (
+    ("tracking_lin_vel", "linear-velocity tracking (0–1)"),
+    ("tracking_ang_vel", "yaw-rate tracking (0–1)"),
+    ("episode_length", "episode length [control steps]"),
+    ("loss/policy_dist_mean_std", "policy spread (mean std, pre-tanh)"),
+)
+
+
+def plot(runs: dict[str, Path], out: Path, smooth: int = 10) -> None:
+    figure, axes = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 3.4), constrained_layout=True)
+    for label, run in runs.items():
+        metrics = pd.read_csv(run / rundir.METRICS)
+        steps = metrics["env_steps"] / 1e6
+        for axis, (column, title) in zip(axes, PANELS):
+            if column in metrics:
+                axis.plot(steps, metrics[column].rolling(smooth, min_periods=1).mean(), label=label, lw=1.4)
+    for axis, (_, title) in zip(axes, PANELS):
+        axis.set_title(title, fontsize=10)
+        axis.set_xlabel("env steps [M]")
+        axis.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    figure.savefig(out, dpi=110)
+
+
+def table(runs: dict[str, Path]) -> str:
+    lines = ["| run | env steps | training time | tracking lin / yaw (last 10 it.) | forward m of 5 (RMS m/s) "
+             "| sideways m of 3 (RMS m/s) | yaw rad of 5 (RMS rad/s) | fell (of 3 × 32) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for label, run in runs.items():
+        metrics = pd.read_csv(run / rundir.METRICS)
+        last = metrics.tail(10)
+        cells = [label, f"{metrics['env_steps'].iloc[-1] / 1e6:.2f} M", f"{metrics['wall_s'].iloc[-1] / 60:.1f} min",
+                 f"{last['tracking_lin_vel'].mean():.2f} / {last['tracking_ang_vel'].mean():.2f}"]
+        walk_path = run / rundir.WALK
+        if walk_path.exists():
+            results = {r["command"]: r for r in json.loads(walk_path.read_text())["results"]}
+            for name in ("forward", "sideways", "yaw"):
+                r = results.get(name)
+                cells.append(f"{r['mean_along']:.2f} ({r['rms_error']:.2f})" if r else "–")
+            cells.append(str(sum(r["fell"] for r in results.values())))
+        else:
+            cells += ["–"] * 4
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", type=Path)
+    parser.add_argument("runs", nargs="+", metavar="LABEL=RUN_DIR")
+    args = parser.parse_args()
+    runs = dict(item.split("=", 1) for item in args.runs)
+    runs = {label: Path(path) for label, path in runs.items()}
+    plot(runs, args.out)
+    print(table(runs))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

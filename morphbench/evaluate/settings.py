@@ -1,0 +1,39 @@
+"""The evaluation protocol's settings, in one place (light: no JAX), and how it changes the task.
+
+The CLI's defaults, a sweep's `[evaluation]` table and `evaluate()` all start from `Protocol()`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+
+@dataclasses.dataclass(frozen=True)
+class Protocol:
+    """The paper's evaluation (section IV-B); defaults are the paper's."""
+
+    terrains: str = "all"
+    """'all' or a comma list of evaluation terrains."""
+    runs: int = 5
+    """Runs per terrain."""
+    duration_s: float = 20.0
+    """Seconds per run: one command for the first half, another for the second."""
+    seed: int = 0
+    """Command seed, shared by every run of a sweep: paired comparisons need the same commands."""
+    checkpoint: str = "latest"
+
+
+TASK_CHANGES: dict[str, Any] = {
+    "noise.enabled": False,
+    "randomization.enabled": False,  # no friction or mass draws, no pushes
+    "commands.resample_s": None,  # the protocol sets the commands itself
+    "auto_reset": False,
+}
+"""What every evaluation (the CoT protocol, `play`, the walking benchmark) changes in the task a
+run trained on; everything else (action scale, observation, control period) is the run's own."""
+
+
+def evaluation_task(trained_overrides: dict[str, Any]) -> dict[str, Any]:
+    """The run's task overrides with the protocol's changes on top."""
+    return {**trained_overrides, **TASK_CHANGES}

@@ -1,0 +1,28 @@
+"""The learning test: the quick recipe, cut short, must teach Spot to walk forward when told to.
+
+This is the guard against a change that silently stops learning (a reward sign, an observation
+scale, a broken auto-reset): a few minutes of real PPO on the CPU, then the walking benchmark's
+forward command. The budget and threshold come from the learning curves in docs/learning.md:
+the full quick recipe walks the commanded 5 m by about 1.5 M env steps; this test stops at
+LEARNING_ITERATIONS and asks for a fifth of that distance.
+"""
+
+from __future__ import annotations
+
+from morphbench.evaluate.walk import WALK_COMMANDS, walk_benchmark
+from morphbench.train.config import resolve_config
+from morphbench.train.runner import train
+
+LEARNING_ITERATIONS = 230
+"""× 256 robots × 24 steps ≈ 1.4 M env steps: about 4 minutes on two cores."""
+MIN_FORWARD_M = 1.0
+"""Of 5 m commanded (0.5 m/s for 10 s); a standing policy covers about 0.05 m."""
+
+
+def test_the_quick_recipe_learns_to_walk_forward(tmp_path):
+    config = resolve_config("quick", {"iterations": LEARNING_ITERATIONS, "checkpoint_every": LEARNING_ITERATIONS})
+    run = train(0.15, config, tmp_path / "run", seed=0, backend="mujoco", print_fn=lambda _: None)
+    summary = walk_benchmark(run, robots=8, commands=WALK_COMMANDS[:1])
+    forward = summary["results"][0]
+    assert forward["fell"] == 0, forward
+    assert forward["mean_along"] >= MIN_FORWARD_M, forward

@@ -1,0 +1,34 @@
+"""The walking benchmark's verdict, on hand-made results (the rollouts are in test_evaluate and test_learning)."""
+
+from __future__ import annotations
+
+from morphbench.evaluate.walk import Targets, format_results, verdict
+
+
+def _result(command: str, fraction: float, rms: float, fell: int = 0) -> dict:
+    target = 1.0 if command != "yaw" else 5.0
+    return {"command": command, "target": target, "unit": "rad" if command == "yaw" else "m",
+            "mean_along": fraction * target, "min_along": fraction * target, "fraction": fraction,
+            "rms_error": rms, "rms_unit": "m/s", "fell": fell, "robots": 32}
+
+
+def test_a_policy_that_tracks_every_command_meets_the_targets():
+    met, misses = verdict([_result("forward", 0.95, 0.1), _result("sideways", 0.8, 0.12), _result("yaw", 0.7, 0.4)])
+    assert met and misses == []
+
+
+def test_each_missed_target_is_named():
+    results = [_result("forward", 0.5, 0.2), _result("sideways", 1.0, 0.3, fell=1), _result("yaw", 1.0, 0.1, fell=2)]
+    met, misses = verdict(results)
+    assert not met
+    assert len(misses) == 4
+    assert any("forward distance 50%" in m for m in misses)
+    assert any("forward RMS error 0.200" in m for m in misses) and any("sideways RMS error 0.300" in m for m in misses)
+    assert any("3 falls" in m for m in misses)
+
+
+def test_targets_are_the_issue_numbers_and_the_summary_reads_them():
+    assert Targets() == Targets(forward_fraction=0.9, rms_error_mps=0.15, falls=0)
+    text = format_results({"stroke_m": 0.15, "checkpoint": "latest", "duration_s": 10.0, "met": True, "misses": [],
+                           "results": [_result("forward", 1.02, 0.05)]})
+    assert "forward" in text and "102%" in text and "targets met" in text
