@@ -68,12 +68,14 @@ def tracking_errors(tracking: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=ERROR_COLUMNS)
 
 
-def speed_summary(tracking: pd.DataFrame) -> pd.DataFrame:
-    """Per stroke: mean commanded and measured planar speed over every terrain, run and step."""
+def speed_summary(tracking: pd.DataFrame, per_terrain: bool = False) -> pd.DataFrame:
+    """Per stroke (and terrain): mean commanded and measured planar speed over every run and step."""
+    keys = ["terrain", "stroke_m"] if per_terrain else ["stroke_m"]
     rows = []
-    for stroke, part in tracking.groupby("stroke_m"):
+    for key, part in tracking.groupby(keys):
         commanded = float(np.hypot(part["cmd_vx"], part["cmd_vy"]).mean())
         measured = float(np.hypot(part["vx"], part["vy"]).mean())
-        rows.append({"stroke_m": float(stroke), "commanded_speed_mps": commanded, "measured_speed_mps": measured,
+        rows.append({**dict(zip(keys, key)), "commanded_speed_mps": commanded, "measured_speed_mps": measured,
                      "ratio": measured / commanded if commanded > 0 else np.nan})
-    return pd.DataFrame(rows, columns=SPEED_COLUMNS)
+    frame = pd.DataFrame(rows, columns=(["terrain"] if per_terrain else []) + SPEED_COLUMNS)
+    return frame.astype({"stroke_m": float})

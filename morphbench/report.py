@@ -315,11 +315,21 @@ def _speed_check(tracking: pd.DataFrame) -> str:
     lines = "; ".join(f"{r.stroke_m:g} m: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
                       for r in speeds.itertuples())
     standing = speeds[speeds["ratio"] < BARELY_MOVING_RATIO]
-    if standing.empty:
-        return f"<p>Mean planar speed during evaluation, per stroke: {html.escape(lines)}.</p>"
-    return (f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the commanded '
-            f"speed): {html.escape(lines)}. Their CoT is the cost of standing, not of a gait; do not read the "
-            f"comparison as one of walking bodies.</div>")
+    if not standing.empty:
+        return (f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the commanded '
+                f"speed): {html.escape(lines)}. Their CoT is the cost of standing, not of a gait; do not read the "
+                f"comparison as one of walking bodies.</div>")
+    overall = f"<p>Mean planar speed during evaluation, per stroke: {html.escape(lines)}.</p>"
+    by_terrain = speed_summary(tracking, per_terrain=True)
+    slow = by_terrain[by_terrain["ratio"] < BARELY_MOVING_RATIO]
+    if slow.empty:
+        return overall
+    where = "; ".join(
+        f"{terrain}: " + ", ".join(f"{r.stroke_m:g} m at {r.ratio:.0%}" for r in part.itertuples())
+        for terrain, part in slow.groupby("terrain", sort=False))
+    return (overall + f'<div class="warn"><b>On some terrains the policies barely move</b> (under '
+            f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is the cost of "
+            f"standing or stumbling, not of a gait; read the comparison only where every body walks.</div>")
 
 
 def _provenance(results: SweepResults) -> str:

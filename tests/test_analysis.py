@@ -261,3 +261,12 @@ def test_speed_summary_and_the_standing_warning():
     assert "barely move" not in _speed_check(synthetic_tracking())
     standing = synthetic_tracking().assign(vx=0.01, vy=0.0)
     assert "barely move" in _speed_check(standing) and "0.01 m/s of 0.50 m/s" in _speed_check(standing)
+    # Walking on average but not on one terrain: that terrain is named, with each slow body.
+    tracking = synthetic_tracking()
+    slow = (tracking["terrain"] == "wavy") & (tracking["stroke_m"] == 0.15)
+    tracking.loc[slow, ["vx", "vy"]] = 0.05, 0.0
+    by_terrain = speed_summary(tracking, per_terrain=True).set_index(["terrain", "stroke_m"])
+    assert by_terrain.loc[("wavy", 0.15), "ratio"] == pytest.approx(0.1)
+    check = _speed_check(tracking)
+    assert "On some terrains the policies barely move" in check and "wavy: 0.15 m at 10%" in check
+    assert "flat" not in check.split("barely move")[-1]

@@ -69,7 +69,7 @@ def walk_one(policy: Callable, env, reset, step, command: WalkCommand, robots: i
     qpos, qvel = np.stack(qpos), np.stack(qvel)
     vx, vy, wz, yaw = yaw_frame_velocities(qpos[1:], qvel)
     commanded = np.asarray(command.command)
-    settle = env.config.steps(SETTLE_S)
+    settle = env.config.steps(SETTLE_S) if duration_s > 2 * SETTLE_S else 0  # short runs: every step
     if command.name == "yaw":
         turned = np.unwrap(np.concatenate([yaw_frame_velocities(qpos[:1], qvel[:1])[3], yaw]), axis=0)
         along = turned[-1] - turned[0]
