@@ -11,7 +11,7 @@ from typing import Sequence
 import numpy as np
 
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.settings import Protocol
+from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED, Protocol
 from morphbench.files import write_atomically
 from morphbench.morphology import MAX_STROKE_M, Morphology, parse_count, parse_number
 from morphbench.terrain.generators import ALL_KINDS
@@ -356,8 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     walk.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
-    walk.add_argument("--robots", default="32", metavar="N", help="robots per command (default 32)")
-    walk.add_argument("--seed", default="123", metavar="N", help="seed of spawn points and headings (default 123)")
+    walk.add_argument("--robots", default=str(WALK_ROBOTS), metavar="N", help=f"robots per command (default {WALK_ROBOTS})")
+    walk.add_argument("--seed", default=str(WALK_SEED), metavar="N",
+                      help=f"seed of spawn points and headings (default {WALK_SEED})")
     walk.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
     walk.set_defaults(handler=_command_walk)
 

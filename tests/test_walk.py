@@ -32,3 +32,15 @@ def test_targets_are_the_issue_numbers_and_the_summary_reads_them():
     text = format_results({"stroke_m": 0.15, "checkpoint": "latest", "duration_s": 10.0, "met": True, "misses": [],
                            "results": [_result("forward", 1.02, 0.05)]})
     assert "forward" in text and "102%" in text and "targets met" in text
+
+
+def test_walk_cli_refuses_bad_input_in_one_sentence(smoke_run, tmp_path, capsys):
+    from morphbench.cli import main
+
+    assert main(["walk", str(tmp_path)]) == 2
+    assert "not a training run" in capsys.readouterr().err
+    for flag, value in (("--robots", "2.5"), ("--robots", "0"), ("--seed", "-1"), ("--robots", "nan")):
+        assert main(["walk", str(smoke_run), flag, value]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "whole number" in err
+    assert not (smoke_run / "walk.json").exists()

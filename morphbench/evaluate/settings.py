@@ -24,6 +24,11 @@ class Protocol:
     checkpoint: str = "latest"
 
 
+WALK_ROBOTS = 32
+"""Robots per command of the walking benchmark (`morphbench walk`)."""
+WALK_SEED = 123
+"""Seed of the walking benchmark's spawn points and headings."""
+
 TASK_CHANGES: dict[str, Any] = {
     "noise.enabled": False,
     "randomization.enabled": False,  # no friction or mass draws, no pushes

@@ -22,6 +22,7 @@ import numpy as np
 
 from morphbench import rundir
 from morphbench.evaluate.protocol import evaluation_env, run_task, yaw_frame_velocities
+from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED
 from morphbench.train.policy import load_policy, read_run_config
 
 
@@ -40,7 +41,6 @@ WALK_COMMANDS = (
 DURATION_S = 10.0
 SETTLE_S = 1.0
 """The RMS error leaves out the first second: accelerating from rest is not tracking."""
-ROBOTS = 32
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,8 +111,8 @@ def verdict(results: list[dict], targets: Targets = Targets()) -> tuple[bool, li
     return not misses, misses
 
 
-def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = ROBOTS, duration_s: float = DURATION_S,
-                   seed: int = 123, commands: tuple[WalkCommand, ...] = WALK_COMMANDS) -> dict:
+def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = WALK_ROBOTS,
+                   duration_s: float = DURATION_S, seed: int = WALK_SEED, commands: tuple[WalkCommand, ...] = WALK_COMMANDS) -> dict:
     """Run every command on the run's policy; returns {stroke_m, results, met, misses}."""
     record = read_run_config(run_dir)
     stroke_m = float(record["stroke_m"])
