@@ -59,7 +59,9 @@ def walk_one(policy: Callable, env, reset, step, command: WalkCommand, robots: i
     """One command for `duration_s`: distance along it, RMS velocity error and falls."""
     state = reset(jax.random.split(jax.random.PRNGKey(seed), robots))
     state = env.set_command(state, jnp.asarray(command.command, jnp.float32))
-    qpos, qvel, fell = [np.asarray(state.pipeline_state.qpos)], [], np.zeros(robots, bool)
+    # Index 0 is the start (after reset), so poses and velocities stay aligned step by step.
+    qpos, qvel = [np.asarray(state.pipeline_state.qpos)], [np.asarray(state.pipeline_state.qvel)]
+    fell = np.zeros(robots, bool)
     for _ in range(env.config.steps(duration_s)):
         state = step(state, policy(state.obs))
         physics = jax.device_get(state.pipeline_state)
@@ -67,20 +69,21 @@ def walk_one(policy: Callable, env, reset, step, command: WalkCommand, robots: i
         qvel.append(physics.qvel)
         fell |= np.asarray(state.done) > 0
     qpos, qvel = np.stack(qpos), np.stack(qvel)
-    vx, vy, wz, yaw = yaw_frame_velocities(qpos[1:], qvel)
+    vx, vy, wz, yaw = yaw_frame_velocities(qpos, qvel)
+    start_yaw = yaw[0]
+    vx, vy, wz = vx[1:], vy[1:], wz[1:]  # the start is at rest: tracking is measured after it
     commanded = np.asarray(command.command)
     settle = env.config.steps(SETTLE_S) if duration_s > 2 * SETTLE_S else 0  # short runs: every step
     if command.name == "yaw":
-        turned = np.unwrap(np.concatenate([yaw_frame_velocities(qpos[:1], qvel[:1])[3], yaw]), axis=0)
+        turned = np.unwrap(yaw, axis=0)
         along = turned[-1] - turned[0]
         error = wz - commanded[2]
         target = commanded[2] * duration_s
     else:
         direction = commanded[:2] / np.linalg.norm(commanded[:2])
-        heading = yaw_frame_velocities(qpos[:1], qvel[:1])[3][0]
         moved = qpos[-1, :, :2] - qpos[0, :, :2]
         # The command's direction in the world at the start, from each robot's initial heading.
-        cos, sin = np.cos(heading), np.sin(heading)
+        cos, sin = np.cos(start_yaw), np.sin(start_yaw)
         world = np.stack([cos * direction[0] - sin * direction[1], sin * direction[0] + cos * direction[1]], -1)
         along = np.sum(moved * world, axis=-1)
         error = np.hypot(vx - commanded[0], vy - commanded[1])
