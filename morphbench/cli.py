@@ -11,9 +11,10 @@ from typing import Sequence
 import numpy as np
 
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED, Protocol
-from morphbench.files import write_atomically
-from morphbench.morphology import MAX_STROKE_M, Morphology, parse_count, parse_number
+from morphbench.evaluate.settings import MAX_VIDEO_S, MAX_WALK_ROBOTS, WALK_ROBOTS, WALK_SEED, Protocol
+from morphbench.files import probe_writable, write_atomically
+from morphbench import validate
+from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
@@ -54,8 +55,9 @@ def _checked_output_path(text: str | None, suffixes: tuple[str, ...], what: str)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise MorphbenchError(f"Cannot write {text!r}: the folder {str(folder)!r} does not exist.")
-    if not os.access(folder, os.W_OK) or path.is_dir():
-        raise MorphbenchError(f"Cannot write {text!r}: the path is not writable.")
+    if path.is_dir() or path.is_symlink():
+        raise MorphbenchError(f"Cannot write {text!r}: it is a folder or a link.")
+    probe_writable(path)
     return path
 
 
@@ -63,14 +65,8 @@ def _command_terrain(args: argparse.Namespace) -> None:
     from morphbench.terrain import generators
 
     generators.check_kind(args.kind)
-    level = None
-    if args.level is not None:
-        try:
-            level = int(args.level)
-        except ValueError:
-            raise MorphbenchError(f"The terrain level must be a whole number from 1 to 12, got {args.level!r}.") from None
-        generators.check_level(level)
-    seed = int(parse_number(args.seed, "seed"))
+    level = None if args.level is None else validate.count(args.level, "terrain level", 1, 12)
+    seed = validate.seed(args.seed)
     resolution_m = parse_number(args.resolution, "resolution")
     if not 0.01 <= resolution_m <= 0.5:
         raise MorphbenchError(f"The resolution must be between 0.01 and 0.5 m, got {resolution_m:g}.")
@@ -107,11 +103,12 @@ def _command_train(args: argparse.Namespace) -> None:
     Morphology(stroke_m)  # validates before anything heavy starts
     if args.backend not in BACKENDS:
         raise MorphbenchError(f"Unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}.")
-    seed = int(parse_number(args.seed, "seed"))
+    seed = validate.seed(args.seed)
     config = resolve_config(args.preset, dict(parse_setting(text) for text in args.set))
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise MorphbenchError(f"The run directory {args.out!r} exists and is not a folder.")
+    from morphbench import rundir
+
+    rundir.check_output_folder(out)
     from morphbench.train.runner import train
 
     train(stroke_m, config, out, seed=seed, backend=args.backend, resume=args.resume)
@@ -134,9 +131,10 @@ def _command_evaluate(args: argparse.Namespace) -> None:
 
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     terrains = parse_terrains(args.terrains)
-    runs = int(parse_number(args.runs, "number of runs"))
-    duration_s = parse_number(args.duration, "duration")
-    evaluate(run_dir, terrains, runs, duration_s, int(parse_number(args.seed, "seed")), args.checkpoint)
+    protocol = Protocol(terrains=args.terrains, runs=validate.count(args.runs, "number of runs"),
+                        duration_s=validate.number(args.duration, "duration"),
+                        seed=validate.seed(args.seed), checkpoint=args.checkpoint).checked()
+    evaluate(run_dir, terrains, protocol.runs, protocol.duration_s, protocol.seed, protocol.checkpoint)
 
 
 def _command_play(args: argparse.Namespace) -> None:
@@ -154,8 +152,8 @@ def _command_play(args: argparse.Namespace) -> None:
         raise MorphbenchError("--terrain takes one terrain kind.")
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
-    frames = render_frames(run_dir, kinds[0], parse_number(args.duration, "duration"),
-                           int(parse_number(args.seed, "seed")), args.checkpoint)
+    duration_s = validate.number(args.duration, "duration", 0.0, MAX_VIDEO_S, low_open=True)
+    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint)
     if video is not None:
         write_video(frames, video)
         print(f"wrote {video} ({len(frames)} frames)")
@@ -166,8 +164,8 @@ def _command_play(args: argparse.Namespace) -> None:
 
 def _command_walk(args: argparse.Namespace) -> int:
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
-    robots = parse_count(args.robots, "number of robots")
-    seed = parse_count(args.seed, "seed", minimum=0)
+    robots = validate.count(args.robots, "number of robots", 1, MAX_WALK_ROBOTS)
+    seed = validate.seed(args.seed)
     from morphbench.evaluate.walk import format_results, walk_benchmark, write_results
 
     summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed)
@@ -197,8 +195,9 @@ def _sweep_spec(args: argparse.Namespace):
     defaults = sweep_spec.EvaluationSpec()
     protocol = sweep_spec.EvaluationSpec(
         terrains=args.terrains or defaults.terrains,
-        runs=int(parse_number(args.eval_runs, "number of evaluation runs")) if args.eval_runs else defaults.runs,
-        duration_s=parse_number(args.eval_duration, "evaluation duration") if args.eval_duration else defaults.duration_s)
+        runs=validate.count(args.eval_runs, "number of evaluation runs") if args.eval_runs is not None else defaults.runs,
+        duration_s=(validate.number(args.eval_duration, "evaluation duration")
+                    if args.eval_duration is not None else defaults.duration_s)).checked()
     settings = tuple(sorted(parse_setting(text) for text in args.set or ()))
     return sweep_spec.SweepSpec(
         strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float),
@@ -219,7 +218,7 @@ def _command_sweep(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise MorphbenchError(f"The sweep directory {args.out!r} exists and is not a folder.")
-    jobs = int(parse_number(args.jobs, "number of jobs")) if args.jobs is not None else None
+    jobs = validate.count(args.jobs, "number of jobs", 1, 1024) if args.jobs is not None else None
     rows = run_sweep(_sweep_spec(args), out, jobs=jobs, executor=args.executor)
     failed = [row["run"] for row in rows if row["state"] != "done"]
     if failed:
@@ -415,6 +414,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"morphbench {args.command}: interrupted; what was written is kept (rerun to resume)\n")
         return EXIT_INTERRUPTED
+    except OSError as error:  # the file system refused: an unwritable or vanished path, a full disk
+        where = f" {error.filename!r}" if error.filename else ""
+        sys.stderr.write(f"morphbench {args.command}: error: cannot use{where}: {error.strerror or error}\n")
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

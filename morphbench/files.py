@@ -1,7 +1,13 @@
-"""Writing files so that a crash never leaves a half-written one behind."""
+"""Writing files so that a crash never leaves a half-written one behind, and never through a link.
+
+Run and sweep folders travel between people (archives, shared disks), so every file morphbench
+writes in one is opened without following symbolic links: a link planted as `.lock` or `log.txt`
+could otherwise empty or extend any file the user can write. Files get the user's umask.
+"""
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import os
 import tempfile
@@ -18,11 +24,15 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> 
     the format by it.
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=target.suffix)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=target.suffix)
+    except OSError as error:
+        raise MorphbenchError(f"Cannot write {str(target)!r}: {error.strerror or error}.") from None
     os.close(fd)
     try:
         write(Path(tmp))
-        os.replace(tmp, target)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; colleagues should read results
+        os.replace(tmp, target)  # rename replaces a link at `target` itself, never its target
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -32,13 +42,70 @@ def write_text_atomically(path: str | os.PathLike, text: str) -> None:
     write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _refuse_link(path: Path) -> None:
+    if path.is_symlink():
+        raise MorphbenchError(f"{str(path)!r} is a symbolic link; morphbench does not write through links "
+                              f"in run and sweep folders (remove it and rerun).")
+
+
+def probe_writable(path: str | os.PathLike) -> None:
+    """One sentence now, rather than an error after minutes of work, if `path` (a file or folder
+    still to be created) cannot be made: its nearest existing folder must take a new file."""
+    folder = Path(path).absolute().parent
+    while not folder.exists():
+        folder = folder.parent
+    try:  # os.access says yes to root everywhere: try it
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        raise MorphbenchError(f"Cannot write {str(path)!r}: {error.strerror or error}.") from None
+
+
+def refuse_links_inside(folder: str | os.PathLike, what: str) -> None:
+    """One sentence if `folder` holds a symbolic link anywhere (links are not followed to look)."""
+    for root, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            path = Path(root) / name
+            if path.is_symlink():
+                raise MorphbenchError(f"{str(path)!r} is a symbolic link; morphbench does not write through links "
+                                      f"in {what} folders (remove it and rerun).")
+
+
+def open_no_follow(path: str | os.PathLike, mode: str) -> IO:
+    """open(path, mode) for 'r', 'a' or 'w' that refuses a symbolic link at `path` in one sentence."""
+    path = Path(path)
+    flags = {"r": os.O_RDONLY, "a": os.O_WRONLY | os.O_CREAT | os.O_APPEND,
+             "w": os.O_WRONLY | os.O_CREAT | os.O_TRUNC}[mode]
+    try:
+        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            _refuse_link(path)
+        raise
+    return os.fdopen(fd, mode, newline="" if mode != "r" else None)
+
+
 def lock_exclusively(path: str | os.PathLike, busy_message: str) -> IO:
     """Take an exclusive lock on `path` (created if needed) or raise MorphbenchError(busy_message).
 
     The lock lasts until the returned handle is closed, or the process dies: a killed process never
-    leaves a stale lock behind.
+    leaves a stale lock behind. The file is never truncated and never reached through a link.
     """
-    handle = Path(path).open("w")
+    path = Path(path)
+    _refuse_link(path)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            _refuse_link(path)
+        raise MorphbenchError(f"Cannot create the lock {str(path)!r}: {error.strerror or error}.") from None
+    handle = os.fdopen(fd, "w")
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:

@@ -61,15 +61,13 @@ def _check_range(what: str, value: object, low: float, high: float, unit: str) -
 
 def parse_number(text: str, what: str) -> float:
     """Parse a CLI number, turning junk into a MorphbenchError rather than a traceback."""
-    try:
-        return float(text)
-    except ValueError:
-        raise MorphbenchError(f"The {what} must be a number, got {text!r}.") from None
+    from morphbench import validate
+
+    return validate.number(text, what)
 
 
 def parse_count(text: str, what: str, minimum: int = 1) -> int:
-    """A CLI whole number (a count or a seed): finite, integral, at least `minimum`, below 2**63."""
-    value = parse_number(text, what)
-    if not value.is_integer() or not minimum <= value < 2**63:
-        raise MorphbenchError(f"The {what} must be a whole number of at least {minimum}, got {text!r}.")
-    return int(value)
+    """A CLI whole number (a count or a seed): finite, integral, at least `minimum`."""
+    from morphbench import validate
+
+    return validate.count(text, what, minimum)

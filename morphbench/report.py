@@ -22,7 +22,7 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_atomically, write_text_atomically
+from morphbench.files import refuse_links_inside, write_atomically, write_text_atomically
 from morphbench.results import SweepResults, check_recipes, load_sweep
 
 REPORT_DIR = "report"
@@ -211,9 +211,13 @@ def artefact_script(name: str, argv: list[str]) -> int:
 
 def write_report(sweep_dir: str | Path, allow_mixed_recipes: bool = False,
                  print_fn: Callable[[str], None] = print) -> Path:
+    out = Path(sweep_dir) / REPORT_DIR
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        raise MorphbenchError(f"{str(out)!r} exists and is not a folder; move it away to write the report.")
+    if out.exists():
+        refuse_links_inside(out, "report")
     results = load_sweep(sweep_dir)
     hashes = check_recipes(results, allow_mixed_recipes)
-    out = results.directory / REPORT_DIR
     out.mkdir(exist_ok=True)
     made, skipped = {}, {}
     for name, artefact in ARTEFACTS.items():

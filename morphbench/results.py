@@ -52,10 +52,10 @@ def load_sweep(directory: str | Path) -> SweepResults:
     for run in runs_of(spec, directory):
         status = run_status(run, iterations)
         config_path = rundir.config_path(run.directory)
-        config = json.loads(config_path.read_text()) if config_path.exists() else {}
+        config = _read_json(config_path) if config_path.exists() else {}
         keys = {"run_name": run.name, "stroke_m": run.stroke_m, "seed": run.seed}
         metrics_path = run.directory / rundir.METRICS
-        frame = pd.read_csv(metrics_path) if metrics_path.exists() and status["iterations_done"] else None
+        frame = _read_metrics(metrics_path) if metrics_path.exists() and status["iterations_done"] else None
         if frame is not None:
             metrics.append(frame.assign(**keys))
         run_rows.append({**keys, "state": status["state"], "recipe_hash": config.get("recipe_hash"),
@@ -66,12 +66,13 @@ def load_sweep(directory: str | Path) -> SweepResults:
                          "train_wall_s": float(frame["wall_s"].iloc[-1]) if frame is not None else 0.0,
                          "error": status["error"]})
         eval_dir = run.directory / rundir.EVAL
-        if status["state"] == "done" and (eval_dir / "cot.csv").exists():
+        if status["state"] == "done" and (eval_dir / rundir.COT).exists():
+            protocol = _read_json(eval_dir / rundir.PROTOCOL)
             # cot.csv's seed is the command seed; here `seed` is the training seed.
-            rows = pd.read_csv(eval_dir / "cot.csv").rename(columns={"seed": "eval_seed"}).assign(**keys)
+            rows = _read_cot(eval_dir / rundir.COT, protocol).rename(columns={"seed": "eval_seed"}).assign(**keys)
             cot.append(rows)
-            eval_seed = json.loads((eval_dir / "protocol.json").read_text())["seed"]
-            tracking.append(pd.read_parquet(eval_dir / "tracking.parquet").assign(**keys, eval_seed=eval_seed))
+            tracking.append(_read_table(eval_dir / rundir.TRACKING, pd.read_parquet).assign(
+                **keys, eval_seed=protocol.get("seed")))
         else:
             detail = f": {status['error']}" if status["error"] else ""
             missing.append(f"{run.name} is {status['state']} ({status['iterations_done']}/{iterations} iterations)"
@@ -87,6 +88,65 @@ def load_sweep(directory: str | Path) -> SweepResults:
         tracking=pd.concat(tracking, ignore_index=True) if tracking else pd.DataFrame(),
         missing=tuple(missing),
     )
+
+
+def _damaged(path: Path, detail: str) -> MorphbenchError:
+    return MorphbenchError(f"{str(path)!r} is damaged ({detail}); rerun the sweep or `morphbench evaluate` "
+                           f"for that run to write it anew.")
+
+
+def _read_table(path: Path, reader) -> pd.DataFrame:
+    try:
+        return reader(path)
+    except FileNotFoundError:
+        raise MorphbenchError(f"{str(path)!r} is missing; rerun the sweep to write it.") from None
+    except Exception as error:  # noqa: BLE001 - pandas and pyarrow raise many kinds for a bad file
+        raise _damaged(path, f"{type(error).__name__}: {str(error)[:200]}") from None
+
+
+def _read_json(path: Path) -> dict:
+    def read(p: Path) -> dict:
+        record = json.loads(p.read_text())
+        if not isinstance(record, dict):
+            raise ValueError("not a JSON object")
+        return record
+
+    return _read_table(path, read)
+
+
+def _numeric(frame: pd.DataFrame, columns: list[str], path: Path) -> pd.DataFrame:
+    absent = [c for c in columns if c not in frame.columns]
+    if absent:
+        raise _damaged(path, f"no column {', '.join(absent)}")
+    for column in columns:
+        try:
+            frame[column] = pd.to_numeric(frame[column])
+        except (TypeError, ValueError):
+            raise _damaged(path, f"column {column!r} is not numeric") from None
+    return frame
+
+
+def _read_metrics(path: Path) -> pd.DataFrame:
+    return _numeric(_read_table(path, pd.read_csv), ["iteration", "env_steps", "wall_s"], path)
+
+
+def _read_cot(path: Path, protocol: dict) -> pd.DataFrame:
+    """cot.csv, checked against protocol.json: every (terrain, run) row there, numbers numeric."""
+    frame = _read_table(path, pd.read_csv)
+    frame = _numeric(frame, [c for c in rundir.COT_COLUMNS if c not in ("terrain", "fell")], path)
+    if "terrain" not in frame.columns or "fell" not in frame.columns:
+        raise _damaged(path, "no terrain or fell column")
+    if not frame["fell"].isin([True, False]).all():
+        raise _damaged(path, "column 'fell' is not true/false")
+    frame["fell"] = frame["fell"].astype(bool)
+    try:
+        expected = len(protocol["terrains"]) * int(protocol["runs"])
+    except (KeyError, TypeError, ValueError):
+        raise _damaged(path.parent / rundir.PROTOCOL, "no terrains or runs") from None
+    if len(frame) != expected or frame.duplicated(["terrain", "run"]).any():
+        raise _damaged(path, f"{len(frame)} rows, the protocol's {len(protocol['terrains'])} terrains × "
+                             f"{protocol['runs']} runs make {expected}")
+    return frame
 
 
 def check_recipes(results: SweepResults, allow_mixed: bool = False) -> list[str]:

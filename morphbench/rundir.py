@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from morphbench.errors import MorphbenchError
+from morphbench.files import probe_writable, refuse_links_inside
 
 CONFIG = "config.json"
 MODEL = "model"
@@ -26,6 +27,9 @@ TENSORBOARD = "tensorboard"
 CHECKPOINTS = "checkpoints"
 EVAL = "eval"
 WALK = "walk.json"
+COT, TRACKING, PROTOCOL = "cot.csv", "tracking.parquet", "protocol.json"
+"""The evaluation's files, in RUN_DIR/eval/."""
+COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s"]
 
 SCHEMA_VERSION = 2
 """Version of config.json's layout. 2: the task's overrides are replayed by evaluation, and the
@@ -44,6 +48,24 @@ def is_run(run_dir: str | Path) -> bool:
     return config_path(run_dir).is_file()
 
 
+def check_output_folder(run_dir: str | Path) -> None:
+    """A run may be written into a new or empty folder, or an existing run; never into a folder
+    that holds something else, whose files it would replace."""
+    path = Path(run_dir)
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        raise MorphbenchError(f"The run directory {str(run_dir)!r} exists and is not a folder.")
+    if not path.exists():
+        probe_writable(path)
+        return
+    refuse_links_inside(path, "run")
+    if is_run(path):
+        read_record(path)  # a damaged record is refused here, before it is overwritten
+        return
+    if any(path.iterdir()):
+        raise MorphbenchError(f"{str(run_dir)!r} is a folder with other files and not a morphbench run "
+                              f"(no {CONFIG}); choose a new or empty folder.")
+
+
 def read_record(run_dir: str | Path) -> dict[str, Any]:
     """The run's record; a missing, damaged or out-of-date file is one sentence naming it."""
     path = config_path(run_dir)
@@ -60,7 +82,29 @@ def read_record(run_dir: str | Path) -> dict[str, Any]:
             f"{str(path)!r} was written by an older morphbench (record version "
             f"{record.get('schema_version', 1)}, this one reads {SCHEMA_VERSION}); retrain the run."
         )
+    _check_record(record, path)
     return record
+
+
+def _check_record(record: dict[str, Any], path: Path) -> None:
+    """The fields that size and build things (body, networks, task), checked before use."""
+    from morphbench import validate
+
+    try:
+        validate.number(record["stroke_m"], "stroke")
+        validate.seed(record["seed"])
+        validate.count(record["observation_size"], "observation size", 1, 100_000)
+        validate.count(record["action_size"], "action size", 1, 64)
+        train = record["train"]
+        if not isinstance(train, dict) or not isinstance(train["ppo"], dict):
+            raise TypeError("'train' must hold a 'ppo' table")
+        pairs = train["task_overrides"]
+        if not isinstance(pairs, list) or not all(
+                isinstance(p, list) and len(p) == 2 and isinstance(p[0], str) for p in pairs):
+            raise TypeError("'task_overrides' must be a list of [name, value] pairs")
+    except (KeyError, TypeError, MorphbenchError) as error:
+        detail = f"no {error}" if isinstance(error, KeyError) else str(error)
+        raise MorphbenchError(f"{str(path)!r} is a damaged run record ({detail}).") from None
 
 
 def _as_config_value(value: Any) -> Any:

@@ -31,3 +31,52 @@ def smoke_run(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("runs") / "s015"
     train(0.15, resolve_config("smoke"), run_dir, seed=0, backend="mujoco", print_fn=lambda _: None)
     return run_dir
+
+
+SMOKE_SWEEP_KILLS = 5
+"""How many times the shared smoke sweep is SIGKILLed at a random moment before it may finish."""
+
+
+def _tree_state(folder):
+    """Every file's modification time and size, by relative path (to see what a resume rewrote)."""
+    return {str(p.relative_to(folder)): (p.stat().st_mtime_ns, p.stat().st_size)
+            for p in folder.rglob("*") if p.is_file()}
+
+
+@pytest.fixture(scope="session")
+def killed_sweep(tmp_path_factory):
+    """The smoke sweep (strokes 0 and 0.15), run as users run it, SIGKILLed (the sweep and its
+    running worker) at SMOKE_SWEEP_KILLS seeded random moments, rerun after each kill, then rerun
+    to the end. Returns (out, kills, final): each kill says which runs were DONE before that
+    attempt and what their files were; `final` is the last, uninterrupted command."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import numpy as np
+
+    smoke_toml = Path(__file__).resolve().parents[1] / "sweeps" / "smoke.toml"
+    out = tmp_path_factory.mktemp("sweep") / "smoke"
+    env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
+    command = [sys.executable, "-m", "morphbench", "sweep", str(smoke_toml), "--out", str(out)]
+    rng = np.random.default_rng(2026)
+    kills = []
+    for _ in range(SMOKE_SWEEP_KILLS):
+        runs_dir = out / "runs"
+        done = sorted(p.parent.name for p in runs_dir.glob("*/DONE")) if runs_dir.exists() else []
+        files = {name: _tree_state(runs_dir / name) for name in done}
+        delay_s = float(rng.uniform(6.0, 40.0))
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                                   start_new_session=True)
+        try:
+            process.wait(timeout=delay_s)
+            kills.append({"delay_s": delay_s, "done_before": done, "files": files, "killed": False})
+            continue
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)  # the sweep and its running worker, mid-work
+            process.wait()
+        kills.append({"delay_s": delay_s, "done_before": done, "files": files, "killed": True})
+    final = subprocess.run(command, capture_output=True, text=True, env=env, timeout=900)
+    return out, kills, final

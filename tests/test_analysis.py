@@ -158,10 +158,11 @@ def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True)):
         eval_dir = run.directory / "eval"
         eval_dir.mkdir()
         mine = cot[(cot["stroke_m"] == run.stroke_m) & (cot["seed"] == run.seed)]
+        mine = mine.assign(mean_speed_mps=0.5, distance_m=10.0, duration_s=20.0)  # cot.csv has every column
         mine.drop(columns=["seed"]).rename(columns={"eval_seed": "seed"}).to_csv(eval_dir / "cot.csv", index=False)
         track = tracking[tracking["stroke_m"] == run.stroke_m].drop(columns=["stroke_m", "seed", "eval_seed"])
         track.to_parquet(eval_dir / "tracking.parquet")
-        (eval_dir / "protocol.json").write_text(json.dumps({"seed": 0}))
+        (eval_dir / "protocol.json").write_text(json.dumps({"seed": 0, "terrains": ["flat", "stairs_up"], "runs": 3}))
         (run.directory / "DONE").write_text(json.dumps({"state": "done", "wall_s": 3.0}))
     return spec
 

@@ -36,10 +36,10 @@ def test_plain_spot_summary(tmp_path, capsys):
     "stroke, message",
     [
         ("-0.05", "between 0 and 0.3 m"),
-        ("nan", "between 0 and 0.3 m"),
-        ("inf", "between 0 and 0.3 m"),
+        ("nan", "must be a finite number"),
+        ("inf", "must be a finite number"),
         ("0.31", "between 0 and 0.3 m"),
-        ("abc", "must be a number"),
+        ("abc", "must be a finite number"),
     ],
 )
 def test_bad_stroke_is_one_clear_sentence_and_writes_nothing(tmp_path, capsys, stroke, message):

@@ -32,42 +32,34 @@ def morphbench(*args: str, **kwargs) -> subprocess.CompletedProcess:
 
 
 @pytest.fixture(scope="module")
-def killed_and_resumed(tmp_path_factory):
-    """The smoke sweep (strokes 0 and 0.15), SIGKILLed once its first run is DONE and the second has
-    written a checkpoint, then rerun."""
-    out = tmp_path_factory.mktemp("sweep") / "smoke"
-    first = out / "runs" / "0-s0"
-    second_checkpoint = out / "runs" / "0.15-s0" / "checkpoints" / "latest.npz"
-    process = subprocess.Popen([sys.executable, "-m", "morphbench", "sweep", str(SMOKE_TOML), "--out", str(out)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 600
-    while not ((first / "DONE").exists() and second_checkpoint.exists()):
-        assert process.poll() is None, "the sweep ended before it could be killed"
-        assert time.monotonic() < deadline, "the first run took more than 10 minutes"
-        time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGKILL)  # the sweep and its running child, mid-work
-    process.wait()
-    before = {"second_done": (out / "runs" / "0.15-s0" / "DONE").exists(),
-              "first_files": {p.name: p.stat().st_mtime_ns for p in [first / "DONE", first / "metrics.csv",
-                                                                       first / "checkpoints" / "latest.npz",
-                                                                       first / "eval" / "cot.csv"]}}
-    resumed = morphbench("sweep", str(SMOKE_TOML), "--out", str(out))
-    return out, before, resumed
+def killed_and_resumed(killed_sweep):
+    out, _, final = killed_sweep
+    return out, None, final
 
 
-def test_killed_sweep_resumes_without_retraining_the_finished_run(killed_and_resumed):
-    out, before, resumed = killed_and_resumed
-    assert not before["second_done"]
-    assert resumed.returncode == 0, resumed.stdout[-3000:] + resumed.stderr[-3000:]
-    assert "skipping 0-s0: done" in resumed.stdout
-    first = out / "runs" / "0-s0"
-    after = {name: (first / rel).stat().st_mtime_ns for name, rel in
-             [("DONE", "DONE"), ("metrics.csv", "metrics.csv"), ("latest.npz", "checkpoints/latest.npz"),
-              ("cot.csv", "eval/cot.csv")]}
-    assert after == before["first_files"]  # not one file of the finished run was rewritten
-    assert (first / "log.txt").read_text().count("--- attempt started") == 1
-    assert "[0-s0]" not in resumed.stdout
-    assert "[0.15-s0] resuming from iteration" in resumed.stdout  # the interrupted run kept its training
+def test_a_sweep_killed_at_random_moments_resumes_to_the_truth(killed_sweep):
+    """conftest's smoke sweep, SIGKILLed five times at seeded random moments and rerun each time."""
+    from conftest import SMOKE_SWEEP_KILLS, _tree_state
+
+    out, kills, final = killed_sweep
+    assert sum(k["killed"] for k in kills) == SMOKE_SWEEP_KILLS  # each kill landed before the sweep ended
+    assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
+    status = pd.read_csv(out / "status.csv")
+    assert set(status["state"]) == {"done"} and (status["iterations_done"] == status["iterations"]).all()
+    for name in status["run"]:
+        run = out / "runs" / name
+        metrics = pd.read_csv(run / "metrics.csv")
+        assert list(metrics["iteration"]) == list(range(1, len(metrics) + 1))  # none missing, none twice
+        assert len(metrics) == status.set_index("run").loc[name, "iterations"]
+        assert json.loads((run / "DONE").read_text())["state"] == "done"
+    # A run DONE before an attempt was never touched again: not retrained, not re-evaluated.
+    for kill in kills:
+        for name, files in kill["files"].items():
+            now = _tree_state(out / "runs" / name)
+            assert {k: now.get(k) for k in files if k != "log.txt"} == {k: v for k, v in files.items() if k != "log.txt"}
+    for name in status["run"]:  # at most one attempt per command that found the run unfinished
+        attempts = (out / "runs" / name / "log.txt").read_text().count("--- attempt started")
+        assert 1 <= attempts <= 1 + sum(name not in k["done_before"] for k in kills)
 
 
 def test_smoke_sweep_trains_and_evaluates_every_stroke_with_one_recipe(killed_and_resumed):

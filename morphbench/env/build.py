@@ -6,7 +6,7 @@ from typing import Any
 
 from brax.envs.wrappers.training import VmapWrapper
 
-from morphbench.env.config import TaskConfig, apply_overrides
+from morphbench.env.config import TaskConfig, apply_overrides, check_task
 from morphbench.env.locomotion import LocomotionEnv, PhysicsState
 from morphbench.env.physics import VariantPool, make_backend, resolve_backend
 from morphbench.env.scene import SceneLayout, build_task_model
@@ -48,7 +48,7 @@ def make_env(
     seed: draws the randomised worlds. overrides: TaskConfig fields, dotted for sections
     (e.g. `**{"noise.enabled": False}`).
     """
-    config = apply_overrides(TaskConfig(), overrides)
+    config = check_task(apply_overrides(TaskConfig(), overrides))
     morphology = morphology or Morphology(stroke_m)
     if morphology.stroke_m != stroke_m:
         raise MorphbenchError("stroke_m and morphology.stroke_m disagree.")

@@ -170,7 +170,13 @@ class TaskConfig:
 
 
 def apply_overrides(config: Any, overrides: dict[str, Any], _prefix: str = "") -> Any:
-    """Return a copy of a frozen config with `name` or `section.name` fields replaced."""
+    """Return a copy of a frozen config with `name` or `section.name` fields replaced.
+
+    Each value is checked against the field's type (`morphbench.validate.setting`): a count must
+    be whole, a number finite, a flag true or false, and a section cannot become a number.
+    """
+    from morphbench import validate
+
     for key, value in overrides.items():
         head, _, rest = key.partition(".")
         fields = {f.name for f in dataclasses.fields(config)}
@@ -179,7 +185,59 @@ def apply_overrides(config: Any, overrides: dict[str, Any], _prefix: str = "") -
                 f"Unknown setting {_prefix + key!r} for {type(config).__name__}; "
                 f"known: {', '.join(sorted(fields))}."
             )
+        current = getattr(config, head)
         if rest:
-            value = apply_overrides(getattr(config, head), {rest: value}, f"{_prefix}{head}.")
+            if not dataclasses.is_dataclass(current):
+                raise MorphbenchError(f"Unknown setting {_prefix + key!r}: {_prefix + head!r} has no fields.")
+            value = apply_overrides(current, {rest: value}, f"{_prefix}{head}.")
+        else:
+            value = validate.setting(current, validate.field_types(type(config))[head], value, _prefix + key)
         config = dataclasses.replace(config, **{head: value})
+    return config
+
+
+def _range(low_high: tuple[float, float], what: str, minimum: float | None = None) -> None:
+    low, high = low_high
+    if low > high or (minimum is not None and low < minimum):
+        bound = f" and at least {minimum:g}" if minimum is not None else ""
+        raise MorphbenchError(f"The range {what} must run from low to high{bound}, got {list(low_high)}.")
+
+
+def check_task(config: TaskConfig) -> TaskConfig:
+    """Ranges the types cannot say: positive durations and scales, ordered ranges, probabilities."""
+    from morphbench import validate
+
+    for name in ("control_dt_s", "episode_length_s", "action_scale_rad", "slide_action_scale_fraction",
+                 "tracking_sigma", "blow_up_velocity"):
+        validate.positive(getattr(config, name), f"setting task.{name}")
+    for name in ("feet_air_time_target_s", "feet_air_time_min_s", "desired_base_height_m"):
+        validate.number(getattr(config, name), f"setting task.{name}", 0.0)
+    validate.number(config.terrain_level, "setting task.terrain_level", 1, 12)
+    validate.seed(config.terrain_seed, "setting task.terrain_seed")
+    names = [name for name, _ in config.observation_scales]
+    parts = [name for name, _ in TaskConfig.observation_scales]
+    if sorted(names) != sorted(parts):
+        raise MorphbenchError(f"setting task.observation_scales must give one scale for each of {', '.join(parts)}.")
+    for name, scale in config.observation_scales:
+        validate.number(scale, f"observation scale of {name}")
+    c = config.commands
+    _range(c.vx_mps, "task.commands.vx_mps")
+    _range(c.vy_mps, "task.commands.vy_mps")
+    _range(c.wz_radps, "task.commands.wz_radps")
+    if c.resample_s is not None:
+        validate.positive(c.resample_s, "setting task.commands.resample_s")
+    validate.number(c.zero_probability, "setting task.commands.zero_probability", 0.0, 1.0)
+    validate.number(c.dead_band_mps, "setting task.commands.dead_band_mps", 0.0)
+    for f in dataclasses.fields(NoiseConfig):
+        if f.name != "enabled":
+            validate.number(getattr(config.noise, f.name), f"setting task.noise.{f.name}", 0.0)
+    r = config.randomization
+    _range(r.friction, "task.randomization.friction", minimum=0.0)
+    _range(r.base_mass_delta_kg, "task.randomization.base_mass_delta_kg")
+    validate.count(r.variants, "setting task.randomization.variants", 1, 100_000)
+    validate.positive(r.push_interval_s, "setting task.randomization.push_interval_s")
+    validate.number(r.push_max_mps, "setting task.randomization.push_max_mps", 0.0)
+    validate.number(config.curriculum.initial_max_level, "setting task.curriculum.initial_max_level", 1, 12)
+    for name in ("promote_fraction_of_tile", "demote_fraction_of_command"):
+        validate.number(getattr(config.curriculum, name), f"setting task.curriculum.{name}", 0.0)
     return config

@@ -7,6 +7,7 @@ mujoco or morphbench.env).
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import jax
@@ -57,9 +58,13 @@ def write_video(frames: list[np.ndarray], path: str | Path) -> None:
     import imageio.v2 as imageio
 
     def write(tmp: Path) -> None:
-        with imageio.get_writer(tmp, fps=VIDEO_FPS, codec="libx264", quality=7, macro_block_size=8) as writer:
-            for frame in frames:
-                writer.append_data(frame)
+        # imageio starts ffmpeg with subprocess, whose fork is followed at once by exec: JAX's
+        # warning about forking a multithreaded process does not apply to it.
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called", category=RuntimeWarning)
+            with imageio.get_writer(tmp, fps=VIDEO_FPS, codec="libx264", quality=7, macro_block_size=8) as writer:
+                for frame in frames:
+                    writer.append_data(frame)
 
     write_atomically(path, write)
 

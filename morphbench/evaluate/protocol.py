@@ -35,7 +35,7 @@ from morphbench.train.policy import load_policy, read_run_config
 
 MIN_COMMAND_SPEED_MPS = 0.3
 """Commands slower than this are drawn again, so the CoT's mean speed is never near zero."""
-COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s"]
+COT_COLUMNS = rundir.COT_COLUMNS
 
 
 def evaluation_commands(seed: int, runs: int, ranges: CommandConfig = CommandConfig()) -> np.ndarray:
@@ -157,8 +157,8 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet."""
     run_dir = Path(run_dir)
     record = read_run_config(run_dir)
-    if runs < 1 or duration_s <= 0:
-        raise MorphbenchError("--runs must be at least 1 and --duration positive.")
+    checked = Protocol(",".join(terrains), runs, duration_s, seed, which).checked()
+    runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
     policy = load_policy(run_dir, which)
     stroke_m = float(record["stroke_m"])
     task = run_task(record)

@@ -23,6 +23,33 @@ class Protocol:
     """Command seed, shared by every run of a sweep: paired comparisons need the same commands."""
     checkpoint: str = "latest"
 
+    def checked(self) -> "Protocol":
+        """The same protocol, or one sentence on what is wrong with it (before any run starts)."""
+        from morphbench import validate
+        from morphbench.errors import MorphbenchError
+        from morphbench.terrain.generators import parse_terrains
+
+        if not isinstance(self.terrains, str):
+            raise MorphbenchError(f"The evaluation terrains must be text ('all' or a comma list), got {self.terrains!r}.")
+        parse_terrains(self.terrains)
+        if self.checkpoint not in CHECKPOINTS:
+            raise MorphbenchError(f"The evaluation checkpoint must be 'latest' or 'best', got {self.checkpoint!r}.")
+        return dataclasses.replace(
+            self,
+            runs=validate.count(self.runs, "number of evaluation runs", 1, MAX_RUNS),
+            duration_s=validate.number(self.duration_s, "evaluation duration", 0.0, MAX_DURATION_S, low_open=True),
+            seed=validate.seed(self.seed, "evaluation seed"),
+        )
+
+
+CHECKPOINTS = ("latest", "best")
+MAX_RUNS = 1000
+"""Most evaluation runs per terrain."""
+MAX_DURATION_S = 3600.0
+"""Longest evaluation run: its trajectory is kept in memory."""
+MAX_VIDEO_S = 600.0
+"""Longest video of `morphbench play`."""
+MAX_WALK_ROBOTS = 4096
 
 WALK_ROBOTS = 32
 """Robots per command of the walking benchmark (`morphbench walk`)."""

@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import lock_exclusively, write_atomically, write_text_atomically
+from morphbench.files import (lock_exclusively, open_no_follow, probe_writable, refuse_links_inside, write_atomically,
+                              write_text_atomically)
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.spec import SweepSpec, run_name
 from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
@@ -51,19 +52,36 @@ def lock_sweep(out_dir: Path):
     return lock_exclusively(out_dir / SWEEP_LOCK, f"Another morphbench sweep is running in {str(out_dir)!r}.")
 
 
+def check_folder(spec: SweepSpec, out_dir: Path) -> None:
+    """Reading only: DIR is new, empty, or holds this very sweep; anything else is refused."""
+    if out_dir.is_symlink() or (out_dir.exists() and not out_dir.is_dir()):
+        raise MorphbenchError(f"The sweep directory {str(out_dir)!r} exists and is not a folder.")
+    if not out_dir.exists():
+        probe_writable(out_dir)
+        return
+    refuse_links_inside(out_dir, "sweep")
+    existing = out_dir / SWEEP_FILE
+    if existing.exists() or existing.is_symlink():
+        changes = sweep_spec.differences(sweep_spec.load(existing), spec)
+        if changes:
+            raise MorphbenchError(
+                f"{str(out_dir)!r} holds a different sweep ({'; '.join(changes)}). Rerun it as it was "
+                f"(`morphbench sweep --out {out_dir}` resumes it) or choose another --out.")
+        return
+    # A sweep killed before it wrote sweep.toml leaves at most its lock and an empty runs/.
+    others = sorted(p.name for p in out_dir.iterdir() if p.name not in (SWEEP_LOCK, RUNS_DIR, STATUS_FILE))
+    if others or any((out_dir / RUNS_DIR).glob("*")):
+        raise MorphbenchError(f"{str(out_dir)!r} is a folder with other files and not a morphbench sweep "
+                              f"(no {SWEEP_FILE}); choose a new or empty folder.")
+
+
 def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
     """Write sweep.toml and each run.json, or check that DIR holds this very sweep."""
     from morphbench.train.config import recipe_hash
 
     out_dir.mkdir(parents=True, exist_ok=True)
+    check_folder(spec, out_dir)
     existing = out_dir / SWEEP_FILE
-    if existing.exists():
-        previous = sweep_spec.load(existing)
-        changes = sweep_spec.differences(previous, spec)
-        if changes:
-            raise MorphbenchError(
-                f"{str(out_dir)!r} holds a different sweep ({'; '.join(changes)}). Rerun it as it was "
-                f"(`morphbench sweep --out {out_dir}` resumes it) or choose another --out.")
     config = spec.train_config()
     header = (f"morphbench sweep: {len(spec.runs())} runs, preset {spec.preset}, recipe {recipe_hash(config)}, "
               f"{config.num_timesteps:,} env steps per run")
@@ -84,16 +102,19 @@ def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
 
 def _iterations_done(run_dir: Path) -> int:
     path = run_dir / "metrics.csv"
-    if not path.exists():
+    try:
+        with open_no_follow(path, "r") as handle:
+            return max(sum(1 for line in handle if line.strip()) - 1, 0)
+    except FileNotFoundError:
         return 0
-    with path.open() as handle:
-        return max(sum(1 for _ in handle) - 1, 0)
+    except (OSError, UnicodeDecodeError) as error:
+        raise MorphbenchError(f"Cannot read {str(path)!r} ({error}).") from None
 
 
 def run_status(run: Run, iterations: int, running: set[str] = frozenset()) -> dict:
     done, failed = read_marker(run.directory / DONE), read_marker(run.directory / FAILED)
     progress = _iterations_done(run.directory)
-    if done is not None:
+    if done is not None and done.get("state") == "done":
         state, marker = "done", done
     elif run.name in running:
         state, marker = "running", {}
@@ -184,6 +205,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
         raise MorphbenchError("--jobs must be at least 1.")
     sweep_spec.check(spec)
     out_dir = Path(out_dir)
+    check_folder(spec, out_dir)  # before the lock: a refusal leaves the folder as it was
     lock = lock_sweep(out_dir)
     try:
         runs = prepare(spec, out_dir)

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -74,13 +73,15 @@ def run_name(stroke_m: float, seed: int) -> str:
 
 
 def parse_list(text: str, what: str, kind: type) -> tuple:
-    try:
-        values = tuple(kind(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        raise MorphbenchError(f"--{what} must be a comma list of numbers, got {text!r}.") from None
-    if not values:
+    """A comma list from the CLI: numbers (strokes) or whole numbers 0 or more (seeds)."""
+    from morphbench import validate
+
+    parts = [v for v in text.split(",") if v.strip()]
+    if not parts:
         raise MorphbenchError(f"--{what} is empty.")
-    return values
+    if kind is int:
+        return tuple(validate.seed(v, f"each of --{what}") for v in parts)
+    return tuple(validate.number(v, f"each of --{what}") for v in parts)
 
 
 _KIND_NAMES = {int: "whole number", float: "number", str: "string"}
@@ -123,14 +124,27 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         seed=_typed(evaluation, "seed", int, defaults.seed, where),
         checkpoint=_typed(evaluation, "checkpoint", str, defaults.checkpoint, where),
     )
+    from morphbench import validate
+
     return SweepSpec(
-        strokes_m=tuple(float(s) for s in strokes),
-        seeds=tuple(seeds),
+        strokes_m=tuple(validate.number(s, f"{where}: each of strokes_m") for s in strokes),
+        seeds=tuple(validate.seed(s, f"{where}: each of seeds") for s in seeds),
         preset=_typed(data, "preset", str, "quick", where),
-        settings=tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in settings.items())),
+        settings=tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in _flat(settings).items())),
         backend=_typed(data, "backend", str, "auto", where),
         evaluation=protocol,
     )
+
+
+def _flat(table: dict, prefix: str = "") -> dict:
+    """[train.set.ppo] num_envs = 256 is the setting ppo.num_envs = 256."""
+    flat = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            flat.update(_flat(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
 
 
 def load(path: str | Path) -> SweepSpec:
@@ -139,25 +153,21 @@ def load(path: str | Path) -> SweepSpec:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise MorphbenchError(f"No sweep file {str(path)!r}.") from None
-    except tomllib.TOMLDecodeError as error:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise MorphbenchError(f"{path} is not valid TOML: {error}.") from None
+    except OSError as error:
+        raise MorphbenchError(f"Cannot read the sweep file {str(path)!r}: {error.strerror or error}.") from None
     return from_dict(data, str(path))
 
 
 def check(spec: SweepSpec) -> None:
     """Validate everything a run will need before the first run starts."""
     from morphbench.env.config import BACKENDS
-    from morphbench.terrain.generators import parse_terrains
 
     if spec.backend not in BACKENDS:
         raise MorphbenchError(f"Unknown backend {spec.backend!r}; choose one of {', '.join(BACKENDS)}.")
     spec.train_config()
-    parse_terrains(spec.evaluation.terrains)
-    protocol = spec.evaluation
-    if protocol.runs < 1 or not math.isfinite(protocol.duration_s) or protocol.duration_s <= 0:
-        raise MorphbenchError("The evaluation needs at least one run and a positive duration.")
-    if protocol.checkpoint not in ("latest", "best"):
-        raise MorphbenchError("The evaluation checkpoint must be 'latest' or 'best'.")
+    spec.evaluation.checked()
 
 
 def _toml_value(value: Any) -> str:

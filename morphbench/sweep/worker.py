@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import lock_exclusively, write_text_atomically
+from morphbench.files import lock_exclusively, open_no_follow, write_text_atomically
 
 RUN_FILE, DONE, FAILED, LOG, LOCK = "run.json", "DONE", "FAILED", "log.txt", ".lock"
 
@@ -33,22 +33,35 @@ def now() -> str:
 
 
 def read_marker(path: Path) -> dict | None:
+    """DONE's or FAILED's record; None if absent. A damaged one reads as {"error": ...} without a
+    state, so a half-written or garbled DONE never counts as done."""
     try:
-        return json.loads(path.read_text())
+        with open_no_follow(path, "r") as handle:
+            record = json.loads(handle.read())
     except FileNotFoundError:
         return None
-    except json.JSONDecodeError:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return {"error": f"unreadable {path.name}"}
+    return record if isinstance(record, dict) else {"error": f"unreadable {path.name}"}
+
+
+def is_done(run_dir: Path) -> bool:
+    marker = read_marker(run_dir / DONE)
+    return marker is not None and marker.get("state") == "done"
 
 
 def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
     """Run one sweep run; never raises for the run's own errors: returns the DONE or FAILED record."""
     run_dir = Path(run_dir)
-    if (run_dir / DONE).exists():
-        return {"state": "done", **read_marker(run_dir / DONE)}
+    if is_done(run_dir):
+        return {**read_marker(run_dir / DONE), "state": "done"}
     lock = lock_exclusively(run_dir / LOCK, f"{run_dir} is being run by another process.")
     started = time.perf_counter()
-    log = (run_dir / LOG).open("a")
+    try:
+        log = open_no_follow(run_dir / LOG, "a")
+    except BaseException:
+        lock.close()
+        raise
 
     def say(line: str) -> None:
         log.write(line + "\n")
@@ -59,6 +72,7 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         f"CUDA_VISIBLE_DEVICES={os.environ.get('CUDA_VISIBLE_DEVICES', '(unset)')}")
     try:
         (run_dir / FAILED).unlink(missing_ok=True)
+        (run_dir / DONE).unlink(missing_ok=True)  # a damaged one: this attempt writes it anew
         run = json.loads((run_dir / RUN_FILE).read_text())
         from morphbench.evaluate.protocol import evaluate
         from morphbench.terrain.generators import parse_terrains

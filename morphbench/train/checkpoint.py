@@ -38,21 +38,38 @@ def load(path: str | Path, template: Any) -> Any:
         raise MorphbenchError(f"No checkpoint at {str(path)!r}.")
     named, treedef = _named_leaves(template)
     try:
-        with np.load(path, allow_pickle=False) as stored:
+        with zipfile.ZipFile(path) as archive:
+            members = set(archive.namelist())
             leaves = []
             for name, leaf in named:
-                if name not in stored.files:
+                if f"{name}.npy" not in members:
                     raise _Mismatch(f"The checkpoint {str(path)!r} lacks {name}; it is from another recipe.")
-                array = stored[name]
                 expected = jnp.asarray(leaf)  # the dtype JAX gives it (float32 for Python floats)
-                if array.shape != expected.shape or array.dtype != expected.dtype:
-                    raise _Mismatch(
-                        f"The checkpoint {str(path)!r} holds {name} as {array.dtype}{list(array.shape)}, "
-                        f"expected {expected.dtype}{list(expected.shape)}; it is from another recipe."
-                    )
-                leaves.append(array)
+                with archive.open(f"{name}.npy") as handle:
+                    leaves.append(_read_checked(handle, name, expected, path))
     except _Mismatch as error:
         raise MorphbenchError(str(error)) from None
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as error:
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, RuntimeError) as error:
         raise MorphbenchError(f"The checkpoint {str(path)!r} is corrupt ({error}).") from None
     return jax.tree_util.tree_unflatten(treedef, leaves)
+
+
+def _read_checked(handle, name: str, expected: jax.Array, path: Path) -> np.ndarray:
+    """One .npy member, its header checked against the template before any memory is allocated:
+    a crafted header claiming a huge shape is refused, not allocated."""
+    version = np.lib.format.read_magic(handle)
+    if version == (1, 0):
+        shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(handle)
+    elif version == (2, 0):
+        shape, fortran_order, dtype = np.lib.format.read_array_header_2_0(handle)
+    else:
+        raise ValueError(f"unsupported .npy version {version}")
+    if tuple(shape) != expected.shape or dtype != expected.dtype or fortran_order:
+        raise _Mismatch(
+            f"The checkpoint {str(path)!r} holds {name} as {dtype}{list(shape)}, "
+            f"expected {expected.dtype}{list(expected.shape)}; it is from another recipe."
+        )
+    data = handle.read(expected.size * expected.dtype.itemsize)
+    if len(data) != expected.size * expected.dtype.itemsize:
+        raise ValueError(f"{name} is truncated")
+    return np.frombuffer(data, dtype=dtype).reshape(shape).copy()

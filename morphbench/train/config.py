@@ -11,7 +11,7 @@ import hashlib
 import json
 from typing import Any
 
-from morphbench.env.config import TaskConfig, apply_overrides
+from morphbench.env.config import TaskConfig, apply_overrides, check_task
 from morphbench.errors import MorphbenchError
 
 
@@ -81,6 +81,7 @@ class TrainConfig:
 
 
 LEARNING_RATE_SCHEDULES = ("adaptive_kl", "constant")
+ACTIVATION_NAMES = ("elu", "swish", "relu", "tanh")
 
 PRESETS: dict[str, TrainConfig] = {
     # Table I on the curriculum, for a GPU: 1500 iterations as in legged_gym (≈ 74 M env steps).
@@ -120,18 +121,52 @@ def resolve_config(preset: str, settings: dict[str, Any] | None = None) -> Train
     task = dict(config.task_overrides)
     plain = {}
     for key, value in (settings or {}).items():
+        if key in ("preset", "task_overrides"):
+            raise MorphbenchError(f"{key!r} is not a setting: choose the preset with --preset, and change the task "
+                                  f"with task.NAME=VALUE.")
         if key.startswith("task."):
             task[key.removeprefix("task.")] = value
         else:
             plain[key] = value
     config = apply_overrides(config, plain)
     config = dataclasses.replace(config, task_overrides=tuple(sorted(task.items())))
-    if config.ppo.num_envs % config.ppo.num_minibatches:
+    return check_train_config(config)
+
+
+def check_train_config(config: TrainConfig) -> TrainConfig:
+    """Ranges of the recipe, checked before a run creates anything (types are checked on --set)."""
+    from morphbench import validate
+    from morphbench.terrain.generators import check_kind
+
+    ppo = config.ppo
+    for name in ("num_envs", "unroll_length", "num_minibatches", "num_updates_per_batch"):
+        validate.count(getattr(ppo, name), f"setting ppo.{name}", 1, 1_000_000)
+    if ppo.num_envs % ppo.num_minibatches:
         raise MorphbenchError("ppo.num_envs must be a multiple of ppo.num_minibatches.")
-    if config.ppo.learning_rate_schedule not in LEARNING_RATE_SCHEDULES:
+    if ppo.learning_rate_schedule not in LEARNING_RATE_SCHEDULES:
         raise MorphbenchError(f"ppo.learning_rate_schedule must be one of {', '.join(LEARNING_RATE_SCHEDULES)}.")
-    if config.iterations < 1 or config.checkpoint_every < 1:
-        raise MorphbenchError("iterations and checkpoint_every must be at least 1.")
+    if ppo.activation not in ACTIVATION_NAMES:
+        raise MorphbenchError(f"ppo.activation must be one of {', '.join(ACTIVATION_NAMES)}.")
+    for name in ("learning_rate", "min_learning_rate", "max_learning_rate", "desired_kl", "clipping_epsilon",
+                 "max_grad_norm"):
+        validate.positive(getattr(ppo, name), f"setting ppo.{name}")
+    if ppo.min_learning_rate > ppo.max_learning_rate:
+        raise MorphbenchError("ppo.min_learning_rate must not exceed ppo.max_learning_rate.")
+    validate.number(ppo.discounting, "setting ppo.discounting", 0.0, 1.0, low_open=True)
+    validate.number(ppo.gae_lambda, "setting ppo.gae_lambda", 0.0, 1.0)
+    validate.number(ppo.entropy_cost, "setting ppo.entropy_cost", 0.0)
+    validate.number(ppo.value_loss_coefficient, "setting ppo.value_loss_coefficient", 0.0)
+    for name in ("policy_hidden_layers", "value_hidden_layers"):
+        layers = getattr(ppo, name)
+        if not layers:
+            raise MorphbenchError(f"setting ppo.{name} needs at least one layer.")
+        for width in layers:
+            validate.count(width, f"width of a layer in ppo.{name}", 1, 65_536)
+    validate.count(config.iterations, "setting iterations", 1)
+    validate.count(config.checkpoint_every, "setting checkpoint_every", 1)
+    if config.terrain != "curriculum":
+        check_kind(config.terrain)
+    check_task(task_config(config))
     return config
 
 

@@ -29,10 +29,18 @@ def read_run_config(run_dir: str | Path) -> dict:
 
 
 def _ppo_config(record: dict) -> PPOConfig:
+    """The run's PPO settings, each checked as `--set` checks it: a crafted record cannot make the
+    network a terabyte wide."""
+    from morphbench import validate
+    from morphbench.env.config import apply_overrides
+
     try:
-        return PPOConfig(**rundir.ppo_settings(record))
-    except TypeError as error:
-        raise MorphbenchError(f"The run's PPO settings do not fit this morphbench ({error}).") from None
+        config = apply_overrides(PPOConfig(), rundir.ppo_settings(record))
+        for width in config.policy_hidden_layers + config.value_hidden_layers:
+            validate.count(width, "width of a network layer", 1, 65_536)
+    except (MorphbenchError, TypeError, AttributeError) as error:
+        raise MorphbenchError(f"The run's PPO settings in its {rundir.CONFIG} do not fit this morphbench ({error})") from None
+    return config
 
 
 def _load(run_dir: str | Path, which: str):

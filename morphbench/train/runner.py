@@ -17,7 +17,7 @@ import numpy as np
 from morphbench import rundir
 from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_text_atomically
+from morphbench.files import open_no_follow, write_text_atomically
 from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
@@ -52,25 +52,58 @@ def config_record(stroke_m: float, config: TrainConfig, seed: int, backend: str,
 
 
 def _read_rows(path: Path) -> list[dict[str, str]]:
-    if not path.is_file():
+    try:
+        with open_no_follow(path, "r") as handle:
+            return list(csv.DictReader(handle))
+    except FileNotFoundError:
         return []
-    with path.open(newline="") as handle:
-        return list(csv.DictReader(handle))
+    except (OSError, UnicodeDecodeError, csv.Error) as error:
+        raise MorphbenchError(f"Cannot read {str(path)!r} ({error}).") from None
+
+
+def _number_or_nan(text: str | None) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _kept_rows(path: Path, through_iteration: int) -> list[dict[str, str]]:
+    """metrics.csv's rows 1..through_iteration, which a resumed run keeps; refuses a damaged file
+    (a missing, repeated or unreadable row), since its curve would silently have gaps."""
+    rows = _read_rows(path)
+    if rows and None in rows[-1].values():
+        rows = rows[:-1]  # a last row cut short by a crash: after the checkpoint, so dropped anyway
+    try:
+        kept = [r for r in rows if int(r["iteration"]) <= through_iteration]
+        wall = [float(r["wall_s"]) for r in kept]
+    except (KeyError, TypeError, ValueError):
+        raise MorphbenchError(f"{str(path)!r} is damaged (a row without a readable iteration or wall time); "
+                              f"start the run anew in another folder.") from None
+    if [int(r["iteration"]) for r in kept] != list(range(1, through_iteration + 1)) or not all(map(math.isfinite, wall)):
+        raise MorphbenchError(f"{str(path)!r} does not hold one row for each of the checkpoint's {through_iteration} "
+                              f"iterations (it has {len(kept)}); it is damaged: start the run anew in another folder.")
+    return kept
 
 
 class MetricsLog:
     """metrics.csv (one row per iteration, flushed at once) and TensorBoard events."""
 
     def __init__(self, run_dir: Path, keep_through_iteration: int):
+        """Reads (and checks) what a resumed run keeps; `start` writes."""
+        self.run_dir, self.keep_through_iteration = run_dir, keep_through_iteration
         self.path = run_dir / rundir.METRICS
-        rows = [r for r in _read_rows(self.path) if int(r["iteration"]) <= keep_through_iteration]
-        self.columns: list[str] | None = list(rows[0].keys()) if rows else None
-        self.wall_s = float(rows[-1]["wall_s"]) if rows else 0.0
-        self.best_reward = max((float(r["episode_reward"]) for r in rows if r["episode_reward"] != "nan"),
-                               default=-math.inf)
+        self.rows = _kept_rows(self.path, keep_through_iteration)
+        self.columns: list[str] | None = list(self.rows[0].keys()) if self.rows else None
+        self.wall_s = float(self.rows[-1]["wall_s"]) if self.rows else 0.0
+        rewards = [_number_or_nan(r.get("episode_reward")) for r in self.rows]
+        self.best_reward = max((x for x in rewards if math.isfinite(x)), default=-math.inf)
+
+    def start(self) -> None:
+        rows, run_dir, keep_through_iteration = self.rows, self.run_dir, self.keep_through_iteration
         # Rows after the checkpoint we resume from are dropped, so no iteration appears twice.
         if self.columns:
-            with self.path.open("w", newline="") as handle:
+            with open_no_follow(self.path, "w") as handle:
                 writer = csv.DictWriter(handle, self.columns)
                 writer.writeheader()
                 writer.writerows(rows)
@@ -83,9 +116,9 @@ class MetricsLog:
     def append(self, row: dict[str, float]) -> None:
         if self.columns is None:
             self.columns = list(FIRST_COLUMNS) + sorted(k for k in row if k not in FIRST_COLUMNS)
-            with self.path.open("w", newline="") as handle:
+            with open_no_follow(self.path, "w") as handle:
                 csv.DictWriter(handle, self.columns).writeheader()
-        with self.path.open("a", newline="") as handle:
+        with open_no_follow(self.path, "a") as handle:
             csv.DictWriter(handle, self.columns, extrasaction="ignore").writerow(row)
             handle.flush()
         for name, value in row.items():
@@ -125,19 +158,22 @@ def train(
         if (previous["recipe_hash"], previous["stroke_m"], previous["seed"]) != (
             record["recipe_hash"], stroke_m, seed):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, stroke or seed.")
+    learner = Learner(wrap_for_training(env), config.ppo)
+    state = learner.init(seed)
+    resuming = resume and (checkpoints / LATEST).exists()
+    if resuming:
+        state = checkpoint.load(checkpoints / LATEST, state)
+    start_iteration = int(state.iteration)
+    log = MetricsLog(run_dir, keep_through_iteration=start_iteration)  # a damaged log is refused here
+    # Everything is checked: only now is anything written.
     checkpoints.mkdir(parents=True, exist_ok=True)
     write_model(morphology, run_dir / rundir.MODEL)
     write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
-
-    learner = Learner(wrap_for_training(env), config.ppo)
-    state = learner.init(seed)
-    if resume and (checkpoints / LATEST).exists():
-        state = checkpoint.load(checkpoints / LATEST, state)
-        print_fn(f"resuming from iteration {int(state.iteration)} ({int(state.env_steps):,} env steps)")
+    log.start()
+    if resuming:
+        print_fn(f"resuming from iteration {start_iteration} ({int(state.env_steps):,} env steps)")
     elif resume:
         print_fn("nothing to resume: starting a new run")
-    start_iteration = int(state.iteration)
-    log = MetricsLog(run_dir, keep_through_iteration=start_iteration)
     print_fn(f"training stroke {stroke_m:g} m, preset {config.preset}, recipe {record['recipe_hash']}, "
              f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
              f"env steps")

@@ -1,0 +1,72 @@
+"""Files in run and sweep folders: the user's umask, no writing through links, locks that never
+truncate, markers that must be whole to count, and numbers that mean one thing."""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+
+import pytest
+
+from morphbench import validate
+from morphbench.errors import MorphbenchError
+from morphbench.files import lock_exclusively, open_no_follow, write_text_atomically
+from morphbench.sweep.worker import is_done, read_marker
+
+
+def test_atomic_writes_take_the_users_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        write_text_atomically(tmp_path / "a.txt", "x")
+        os.umask(0o077)
+        write_text_atomically(tmp_path / "b.txt", "x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "a.txt").stat().st_mode) == 0o644  # colleagues can read reports
+    assert stat.S_IMODE((tmp_path / "b.txt").stat().st_mode) == 0o600
+
+
+def test_a_lock_neither_truncates_nor_follows_a_link(tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("data")
+    (tmp_path / "lock").symlink_to(victim)
+    with pytest.raises(MorphbenchError, match="symbolic link"):
+        lock_exclusively(tmp_path / "lock", "busy")
+    with pytest.raises(MorphbenchError, match="symbolic link"):
+        open_no_follow(tmp_path / "lock", "a")
+    assert victim.read_text() == "data"
+    (tmp_path / "real").write_text("kept")
+    handle = lock_exclusively(tmp_path / "real", "busy")
+    with pytest.raises(MorphbenchError, match="busy"):
+        lock_exclusively(tmp_path / "real", "busy")
+    handle.close()
+    assert (tmp_path / "real").read_text() == "kept"
+
+
+@pytest.mark.parametrize("content", ["", "{", "[]", "null", '{"state": "failed"}', "\x00\xff"])
+def test_a_damaged_done_marker_does_not_count_as_done(tmp_path, content):
+    (tmp_path / "DONE").write_text(content, errors="surrogateescape")
+    assert not is_done(tmp_path)
+    assert "state" not in read_marker(tmp_path / "DONE") or read_marker(tmp_path / "DONE")["state"] != "done"
+    (tmp_path / "DONE").write_text(json.dumps({"state": "done"}))
+    assert is_done(tmp_path)
+
+
+@pytest.mark.parametrize("text, value", [("-0", 0.0), ("0.15", 0.15), ("+1e-2", 0.01), (" 2 ", 2.0)])
+def test_numbers_read_one_way(text, value):
+    parsed = validate.number(text, "x")
+    assert parsed == value and str(parsed) == str(value)  # "-0" is the body "0", not "-0"
+
+
+@pytest.mark.parametrize("text", ["٣", "1_000", "0x10", "1e400", "nan", "", "1,5", "½"])
+def test_numbers_that_python_would_read_otherwise_are_refused(text):
+    with pytest.raises(MorphbenchError):
+        validate.number(text, "x")
+
+
+def test_minus_zero_stroke_names_plain_spot(tmp_path, capsys):
+    from morphbench.cli import main
+
+    assert main(["model", "--stroke", "-0", "--out", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spot_stroke_0mm.urdf", "spot_stroke_0mm.xml"]
