@@ -70,3 +70,18 @@ def test_minus_zero_stroke_names_plain_spot(tmp_path, capsys):
 
     assert main(["model", "--stroke", "-0", "--out", str(tmp_path)]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["spot_stroke_0mm.urdf", "spot_stroke_0mm.xml"]
+
+
+def test_status_csv_carries_a_heartbeat(tmp_path):
+    """A killed sweep cannot rewrite its status.csv; the time of the last write tells the reader."""
+    import datetime
+
+    import pandas as pd
+
+    from morphbench.sweep.runner import STATUS_REFRESH_S, write_status
+
+    write_status(tmp_path, [{"run": "0-s0", "stroke_m": 0.0, "seed": 0, "state": "running", "iterations_done": 3,
+                             "iterations": 6, "wall_s": "", "error": ""}])
+    row = pd.read_csv(tmp_path / "status.csv").iloc[0]
+    age = datetime.datetime.now(datetime.timezone.utc) - datetime.datetime.fromisoformat(row["updated_utc"])
+    assert row["state"] == "running" and datetime.timedelta(0) <= age < datetime.timedelta(seconds=STATUS_REFRESH_S)

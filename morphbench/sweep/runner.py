@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import datetime
 import functools
 import json
 import math
@@ -28,9 +29,11 @@ from morphbench.sweep.spec import SweepSpec, run_name
 from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
 
 SWEEP_FILE, STATUS_FILE, RUNS_DIR, SWEEP_LOCK = "sweep.toml", "status.csv", "runs", ".sweep.lock"
-STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error"]
+STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error", "updated_utc"]
 EXECUTORS = ("local", "ray")
 STATUS_REFRESH_S = 30.0
+"""While runs run, status.csv is rewritten at least this often: its `updated_utc` is a heartbeat,
+so a "running" row much older than this belongs to a sweep that was killed."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,11 +131,13 @@ def run_status(run: Run, iterations: int, running: set[str] = frozenset()) -> di
 
 
 def write_status(out_dir: Path, rows: list[dict]) -> None:
+    updated = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
     def write(tmp: Path) -> None:
         with tmp.open("w", newline="") as handle:
             writer = csv.DictWriter(handle, STATUS_COLUMNS)
             writer.writeheader()
-            writer.writerows(rows)
+            writer.writerows({**row, "updated_utc": updated} for row in rows)
 
     write_atomically(out_dir / STATUS_FILE, write)
 
