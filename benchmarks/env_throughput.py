@@ -34,7 +34,7 @@ def _actions(env, num_envs: int) -> jax.Array:
     return 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
 
 
-def _env_steps_per_s(env, num_envs: int, iterations: int) -> float:
+def env_steps_per_s(env, num_envs: int, iterations: int) -> float:
     reset = jax.jit(jax.vmap(env.reset))
     step = jax.jit(jax.vmap(env.step))
     state = reset(jax.random.split(jax.random.PRNGKey(0), num_envs))
@@ -89,7 +89,7 @@ def main() -> None:
             env = morphbench.make_env(stroke, terrain=terrain, backend="mujoco", threads=args.threads)
             substeps = env.physics.substeps
             for num_envs in [int(n) for n in args.envs.split(",")]:
-                task = _env_steps_per_s(env, num_envs, args.iterations) * substeps
+                task = env_steps_per_s(env, num_envs, args.iterations) * substeps
                 raw = _raw_physics_steps_per_s(env, env.physics._model, num_envs, args.iterations, args.threads)
                 cells = [f"{stroke:g}", str(env.action_size), terrain, str(num_envs), f"{task / substeps:,.0f}",
                          f"{task:,.0f}", f"{raw:,.0f}", f"{task / raw:.2f}"]
@@ -101,7 +101,7 @@ def main() -> None:
                 print("| " + " | ".join(cells) + " |", flush=True)
     mjx_env = morphbench.make_env(0.15, terrain="curriculum", backend="mjx")
     for num_envs in [int(n) for n in args.mjx_envs.split(",") if n]:
-        rate = _env_steps_per_s(mjx_env, num_envs, max(2, args.iterations // 10))
+        rate = env_steps_per_s(mjx_env, num_envs, max(2, args.iterations // 10))
         print(f"| 0.15 | 16 | curriculum, mjx on the CPU | {num_envs} | {rate:,.0f} | {rate * mjx_env.physics.substeps:,.0f} "
               f"| – | – | – | – |", flush=True)
 

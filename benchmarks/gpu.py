@@ -31,20 +31,11 @@ from pathlib import Path
 import jax
 
 
-def env_steps_per_s(backend: str, robots: int, steps: int, stroke_m: float) -> float:
+def task_steps_per_s(backend: str, robots: int, steps: int, stroke_m: float) -> float:
     import morphbench
+    from env_throughput import env_steps_per_s  # the same timing as the CPU benchmark (benchmarks/)
 
-    env = morphbench.make_env(stroke_m, "curriculum", backend, seed=0)
-    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
-    state = reset(jax.random.split(jax.random.PRNGKey(0), robots))
-    actions = 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (robots, env.action_size), minval=-1, maxval=1)
-    state = step(state, actions)  # compiles
-    jax.block_until_ready(state.obs)
-    start = time.perf_counter()
-    for _ in range(steps):
-        state = step(state, actions)
-    jax.block_until_ready(state.obs)
-    return robots * steps / (time.perf_counter() - start)
+    return env_steps_per_s(morphbench.make_env(stroke_m, "curriculum", backend, seed=0), robots, steps)
 
 
 def training_steps_per_s(backend: str, stroke_m: float, iterations: int, settings: list[str]) -> tuple[float, float, int]:
@@ -82,7 +73,7 @@ def main() -> None:
     for backend in args.backends.split(","):
         for robots in (int(r) for r in args.robots.split(",")):
             for stroke in strokes:
-                rate = env_steps_per_s(backend, robots, args.steps, stroke)
+                rate = task_steps_per_s(backend, robots, args.steps, stroke)
                 lines.append(f"| task env.step, curriculum | {backend} | {stroke:g} | {robots:,} | {rate:,.0f} |")
                 print(lines[-1], flush=True)
         for stroke in strokes:

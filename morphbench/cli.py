@@ -14,7 +14,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.settings import MAX_VIDEO_S, MAX_WALK_ROBOTS, WALK_ROBOTS, WALK_SEED, Protocol
 from morphbench.files import probe_writable, write_atomically
 from morphbench import validate
-from morphbench.morphology import MAX_STROKE_M, Morphology, parse_number
+from morphbench.morphology import MAX_STROKE_M, Morphology
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
@@ -35,9 +35,9 @@ def _command_model(args: argparse.Namespace) -> None:
     from morphbench.model import write_model  # mujoco and xacro load only when needed
 
     morphology = Morphology(
-        stroke_m=parse_number(args.stroke, "stroke"),
-        foot_radius_m=parse_number(args.foot_radius, "foot radius"),
-        actuator_mass_kg=parse_number(args.actuator_mass, "actuator mass"),
+        stroke_m=validate.number(args.stroke, "stroke"),
+        foot_radius_m=validate.number(args.foot_radius, "foot radius"),
+        actuator_mass_kg=validate.number(args.actuator_mass, "actuator mass"),
     )
     urdf_path, xml_path, summary = write_model(morphology, args.out)
     print(summary.format())
@@ -67,7 +67,7 @@ def _command_terrain(args: argparse.Namespace) -> None:
     generators.check_kind(args.kind)
     level = None if args.level is None else validate.count(args.level, "terrain level", 1, 12)
     seed = validate.seed(args.seed)
-    resolution_m = parse_number(args.resolution, "resolution")
+    resolution_m = validate.number(args.resolution, "resolution")
     if not 0.01 <= resolution_m <= 0.5:
         raise MorphbenchError(f"The resolution must be between 0.01 and 0.5 m, got {resolution_m:g}.")
     save_path = _checked_output_path(args.save, (".npz",), "--save")
@@ -99,7 +99,7 @@ def _command_train(args: argparse.Namespace) -> None:
     from morphbench.env.config import BACKENDS
     from morphbench.train.config import parse_setting, resolve_config
 
-    stroke_m = parse_number(args.stroke, "stroke")
+    stroke_m = validate.number(args.stroke, "stroke")
     Morphology(stroke_m)  # validates before anything heavy starts
     if args.backend not in BACKENDS:
         raise MorphbenchError(f"Unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}.")
@@ -131,10 +131,9 @@ def _command_evaluate(args: argparse.Namespace) -> None:
 
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     terrains = parse_terrains(args.terrains)
-    protocol = Protocol(terrains=args.terrains, runs=validate.count(args.runs, "number of runs"),
-                        duration_s=validate.number(args.duration, "duration"),
-                        seed=validate.seed(args.seed), checkpoint=args.checkpoint).checked()
-    evaluate(run_dir, terrains, protocol.runs, protocol.duration_s, protocol.seed, protocol.checkpoint)
+    # evaluate() checks the protocol's ranges (Protocol.checked) before it loads the policy.
+    evaluate(run_dir, terrains, validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
+             validate.seed(args.seed), args.checkpoint)
 
 
 def _command_play(args: argparse.Namespace) -> None:

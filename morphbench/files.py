@@ -48,10 +48,10 @@ def _umask() -> int:
     return mask
 
 
-def _refuse_link(path: Path) -> None:
+def _refuse_link(path: Path, what: str = "run and sweep") -> None:
     if path.is_symlink():
         raise MorphbenchError(f"{str(path)!r} is a symbolic link; morphbench does not write through links "
-                              f"in run and sweep folders (remove it and rerun).")
+                              f"in {what} folders (remove it and rerun).")
 
 
 def probe_writable(path: str | os.PathLike) -> None:
@@ -71,10 +71,20 @@ def refuse_links_inside(folder: str | os.PathLike, what: str) -> None:
     """One sentence if `folder` holds a symbolic link anywhere (links are not followed to look)."""
     for root, dirs, files in os.walk(folder):
         for name in dirs + files:
-            path = Path(root) / name
-            if path.is_symlink():
-                raise MorphbenchError(f"{str(path)!r} is a symbolic link; morphbench does not write through links "
-                                      f"in {what} folders (remove it and rerun).")
+            _refuse_link(Path(root) / name, what)
+
+
+def existing_output_folder(folder: str | os.PathLike, what: str) -> bool:
+    """The checks every output folder gets before anything is written: not a file or a link, no
+    link inside, and, if still to be made, makeable. Returns whether it exists already."""
+    path = Path(folder)
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        raise MorphbenchError(f"The {what} directory {str(folder)!r} exists and is not a folder.")
+    if not path.exists():
+        probe_writable(path)
+        return False
+    refuse_links_inside(path, what)
+    return True
 
 
 def open_no_follow(path: str | os.PathLike, mode: str) -> IO:
@@ -98,7 +108,6 @@ def lock_exclusively(path: str | os.PathLike, busy_message: str) -> IO:
     leaves a stale lock behind. The file is never truncated and never reached through a link.
     """
     path = Path(path)
-    _refuse_link(path)
     try:
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
     except OSError as error:

@@ -57,17 +57,3 @@ def _check_range(what: str, value: object, low: float, high: float, unit: str) -
         raise MorphbenchError(
             f"The {what} must be between {low:g} and {high:g} {unit}, got {value:g}."
         )
-
-
-def parse_number(text: str, what: str) -> float:
-    """Parse a CLI number, turning junk into a MorphbenchError rather than a traceback."""
-    from morphbench import validate
-
-    return validate.number(text, what)
-
-
-def parse_count(text: str, what: str, minimum: int = 1) -> int:
-    """A CLI whole number (a count or a seed): finite, integral, at least `minimum`."""
-    from morphbench import validate
-
-    return validate.count(text, what, minimum)

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import probe_writable, refuse_links_inside
+from morphbench.files import existing_output_folder
 
 CONFIG = "config.json"
 MODEL = "model"
@@ -52,12 +52,8 @@ def check_output_folder(run_dir: str | Path) -> None:
     """A run may be written into a new or empty folder, or an existing run; never into a folder
     that holds something else, whose files it would replace."""
     path = Path(run_dir)
-    if path.is_symlink() or (path.exists() and not path.is_dir()):
-        raise MorphbenchError(f"The run directory {str(run_dir)!r} exists and is not a folder.")
-    if not path.exists():
-        probe_writable(path)
+    if not existing_output_folder(path, "run"):
         return
-    refuse_links_inside(path, "run")
     if is_run(path):
         read_record(path)  # a damaged record is refused here, before it is overwritten
         return

@@ -22,11 +22,11 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import (lock_exclusively, open_no_follow, probe_writable, refuse_links_inside, write_atomically,
+from morphbench.files import (existing_output_folder, lock_exclusively, open_no_follow, write_atomically,
                               write_text_atomically)
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.spec import SweepSpec, run_name
-from morphbench.sweep.worker import DONE, FAILED, RUN_FILE, read_marker
+from morphbench.sweep.worker import FAILED, RUN_FILE, done_record, read_marker
 
 SWEEP_FILE, STATUS_FILE, RUNS_DIR, SWEEP_LOCK = "sweep.toml", "status.csv", "runs", ".sweep.lock"
 STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error", "updated_utc"]
@@ -57,12 +57,8 @@ def lock_sweep(out_dir: Path):
 
 def check_folder(spec: SweepSpec, out_dir: Path) -> None:
     """Reading only: DIR is new, empty, or holds this very sweep; anything else is refused."""
-    if out_dir.is_symlink() or (out_dir.exists() and not out_dir.is_dir()):
-        raise MorphbenchError(f"The sweep directory {str(out_dir)!r} exists and is not a folder.")
-    if not out_dir.exists():
-        probe_writable(out_dir)
+    if not existing_output_folder(out_dir, "sweep"):
         return
-    refuse_links_inside(out_dir, "sweep")
     existing = out_dir / SWEEP_FILE
     if existing.exists() or existing.is_symlink():
         changes = sweep_spec.differences(sweep_spec.load(existing), spec)
@@ -115,9 +111,9 @@ def _iterations_done(run_dir: Path) -> int:
 
 
 def run_status(run: Run, iterations: int, running: set[str] = frozenset()) -> dict:
-    done, failed = read_marker(run.directory / DONE), read_marker(run.directory / FAILED)
+    done, failed = done_record(run.directory), read_marker(run.directory / FAILED)
     progress = _iterations_done(run.directory)
-    if done is not None and done.get("state") == "done":
+    if done is not None:
         state, marker = "done", done
     elif run.name in running:
         state, marker = "running", {}

@@ -45,16 +45,22 @@ def read_marker(path: Path) -> dict | None:
     return record if isinstance(record, dict) else {"error": f"unreadable {path.name}"}
 
 
-def is_done(run_dir: Path) -> bool:
+def done_record(run_dir: Path) -> dict | None:
+    """DONE's record if the run is done: a whole record that says so, never a damaged one."""
     marker = read_marker(run_dir / DONE)
-    return marker is not None and marker.get("state") == "done"
+    return marker if marker is not None and marker.get("state") == "done" else None
+
+
+def is_done(run_dir: Path) -> bool:
+    return done_record(run_dir) is not None
 
 
 def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
     """Run one sweep run; never raises for the run's own errors: returns the DONE or FAILED record."""
     run_dir = Path(run_dir)
-    if is_done(run_dir):
-        return {**read_marker(run_dir / DONE), "state": "done"}
+    done = done_record(run_dir)
+    if done is not None:
+        return done
     lock = lock_exclusively(run_dir / LOCK, f"{run_dir} is being run by another process.")
     started = time.perf_counter()
     try:

@@ -133,6 +133,22 @@ def resolve_config(preset: str, settings: dict[str, Any] | None = None) -> Train
     return check_train_config(config)
 
 
+MAX_LAYER_WIDTH = 65_536
+
+
+def check_networks(ppo: PPOConfig) -> None:
+    """At least one layer each, every width a count in 1..MAX_LAYER_WIDTH: a setting (or a crafted
+    run record) cannot ask for a terabyte-wide network."""
+    from morphbench import validate
+
+    for name in ("policy_hidden_layers", "value_hidden_layers"):
+        layers = getattr(ppo, name)
+        if not layers:
+            raise MorphbenchError(f"setting ppo.{name} needs at least one layer.")
+        for width in layers:
+            validate.count(width, f"width of a layer in ppo.{name}", 1, MAX_LAYER_WIDTH)
+
+
 def check_train_config(config: TrainConfig) -> TrainConfig:
     """Ranges of the recipe, checked before a run creates anything (types are checked on --set)."""
     from morphbench import validate
@@ -156,12 +172,7 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     validate.number(ppo.gae_lambda, "setting ppo.gae_lambda", 0.0, 1.0)
     validate.number(ppo.entropy_cost, "setting ppo.entropy_cost", 0.0)
     validate.number(ppo.value_loss_coefficient, "setting ppo.value_loss_coefficient", 0.0)
-    for name in ("policy_hidden_layers", "value_hidden_layers"):
-        layers = getattr(ppo, name)
-        if not layers:
-            raise MorphbenchError(f"setting ppo.{name} needs at least one layer.")
-        for width in layers:
-            validate.count(width, f"width of a layer in ppo.{name}", 1, 65_536)
+    check_networks(ppo)
     validate.count(config.iterations, "setting iterations", 1)
     validate.count(config.checkpoint_every, "setting checkpoint_every", 1)
     if config.terrain != "curriculum":

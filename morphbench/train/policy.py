@@ -13,7 +13,7 @@ from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.files import write_atomically
 from morphbench.train import checkpoint
-from morphbench.train.config import PPOConfig
+from morphbench.train.config import PPOConfig, check_networks
 from morphbench.train.ppo import (
     TrainingState,
     initial_training_state,
@@ -31,13 +31,11 @@ def read_run_config(run_dir: str | Path) -> dict:
 def _ppo_config(record: dict) -> PPOConfig:
     """The run's PPO settings, each checked as `--set` checks it: a crafted record cannot make the
     network a terabyte wide."""
-    from morphbench import validate
     from morphbench.env.config import apply_overrides
 
     try:
         config = apply_overrides(PPOConfig(), rundir.ppo_settings(record))
-        for width in config.policy_hidden_layers + config.value_hidden_layers:
-            validate.count(width, "width of a network layer", 1, 65_536)
+        check_networks(config)
     except (MorphbenchError, TypeError, AttributeError) as error:
         raise MorphbenchError(f"The run's PPO settings in its {rundir.CONFIG} do not fit this morphbench ({error})") from None
     return config

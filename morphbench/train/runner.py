@@ -100,18 +100,17 @@ class MetricsLog:
         self.best_reward = max((x for x in rewards if math.isfinite(x)), default=-math.inf)
 
     def start(self) -> None:
-        rows, run_dir, keep_through_iteration = self.rows, self.run_dir, self.keep_through_iteration
         # Rows after the checkpoint we resume from are dropped, so no iteration appears twice.
         if self.columns:
             with open_no_follow(self.path, "w") as handle:
                 writer = csv.DictWriter(handle, self.columns)
                 writer.writeheader()
-                writer.writerows(rows)
+                writer.writerows(self.rows)
         elif self.path.exists():
             self.path.unlink()
         from tensorboardX import SummaryWriter
 
-        self.tensorboard = SummaryWriter(str(run_dir / rundir.TENSORBOARD), purge_step=keep_through_iteration + 1)
+        self.tensorboard = SummaryWriter(str(self.run_dir / rundir.TENSORBOARD), purge_step=self.keep_through_iteration + 1)
 
     def append(self, row: dict[str, float]) -> None:
         if self.columns is None:
