@@ -89,8 +89,11 @@ class RewardScales:
     legged_gym's weights they cost five times more and the robot learned to stand.
     """
 
-    tracking_lin_vel: float = 1.0
-    tracking_ang_vel: float = 0.5
+    tracking_lin_vel: float = 1.5
+    tracking_ang_vel: float = 0.8
+    """Tracking weighs 1.5 / 0.8 (MuJoCo Playground) rather than the paper's 1.0 / 0.5: with the
+    lighter pair the quick preset walked with one seed and stood with another (docs/learning.md,
+    X6 against X7)."""
     base_height: float = -10.0
     orientation: float = -1.0
     lin_vel_z: float = -0.5
