@@ -20,7 +20,7 @@ QUANTITIES = {
     "base_height": ("desired_height", "base height [m]", "desired"),
 }
 ERROR_COLUMNS = ["terrain", "stroke_m", "rms_vx", "rms_vy", "rms_wz", "rms_height", "samples"]
-SPEED_COLUMNS = ["stroke_m", "commanded_speed_mps", "measured_speed_mps", "ratio"]
+SPEED_COLUMNS = ["commanded_speed_mps", "measured_speed_mps", "ratio"]
 BARELY_MOVING_RATIO = 0.25
 """Below this fraction of the commanded speed a policy is standing, not walking: its CoT is not a gait's."""
 
@@ -68,14 +68,15 @@ def tracking_errors(tracking: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=ERROR_COLUMNS)
 
 
-def speed_summary(tracking: pd.DataFrame, per_terrain: bool = False) -> pd.DataFrame:
-    """Per stroke (and terrain): mean commanded and measured planar speed over every run and step."""
-    keys = ["terrain", "stroke_m"] if per_terrain else ["stroke_m"]
+def speed_summary(tracking: pd.DataFrame, per_terrain: bool = False, per_seed: bool = False) -> pd.DataFrame:
+    """Per stroke (and terrain, and training seed): mean commanded and measured planar speed over
+    every evaluation run and step. Per seed, one policy that stands is not hidden by another that walks."""
+    keys = (["terrain"] if per_terrain else []) + ["stroke_m"] + (["seed"] if per_seed else [])
     rows = []
     for key, part in tracking.groupby(keys):
         commanded = float(np.hypot(part["cmd_vx"], part["cmd_vy"]).mean())
         measured = float(np.hypot(part["vx"], part["vy"]).mean())
         rows.append({**dict(zip(keys, key)), "commanded_speed_mps": commanded, "measured_speed_mps": measured,
                      "ratio": measured / commanded if commanded > 0 else np.nan})
-    frame = pd.DataFrame(rows, columns=(["terrain"] if per_terrain else []) + SPEED_COLUMNS)
-    return frame.astype({"stroke_m": float})
+    frame = pd.DataFrame(rows, columns=keys + SPEED_COLUMNS)
+    return frame.astype({"stroke_m": float, **({"seed": int} if per_seed else {})})

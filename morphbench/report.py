@@ -312,28 +312,51 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
 
 
 def _speed_check(tracking: pd.DataFrame) -> str:
-    """Say loudly when the policies stand rather than walk: a CoT table of standing robots looks like data."""
+    """Say loudly when a policy stands rather than walks: a CoT table of standing robots looks like data.
+
+    Checked per trained policy (stroke and seed), so one seed that stands is named even when the
+    others walk; then a table of every policy's speed on every terrain."""
+    from morphbench.analysis.style import terrain_label
     from morphbench.analysis.tracking import BARELY_MOVING_RATIO, speed_summary
 
-    speeds = speed_summary(tracking)
-    lines = "; ".join(f"{r.stroke_m:g} m: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
+    def policy(row) -> str:
+        return f"{row.stroke_m:g} m seed {row.seed}"
+
+    speeds = speed_summary(tracking, per_seed=True)
+    lines = "; ".join(f"{policy(r)}: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
                       for r in speeds.itertuples())
-    standing = speeds[speeds["ratio"] < BARELY_MOVING_RATIO]
-    if not standing.empty:
-        return (f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the commanded '
-                f"speed): {html.escape(lines)}. Their CoT is the cost of standing, not of a gait; do not read the "
-                f"comparison as one of walking bodies.</div>")
-    overall = f"<p>Mean planar speed during evaluation, per stroke: {html.escape(lines)}.</p>"
-    by_terrain = speed_summary(tracking, per_terrain=True)
-    slow = by_terrain[by_terrain["ratio"] < BARELY_MOVING_RATIO]
-    if slow.empty:
-        return overall
-    where = "; ".join(
-        f"{terrain}: " + ", ".join(f"{r.stroke_m:g} m at {r.ratio:.0%}" for r in part.itertuples())
-        for terrain, part in slow.groupby("terrain", sort=False))
-    return (overall + f'<div class="warn"><b>On some terrains the policies barely move</b> (under '
-            f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is the cost of "
-            f"standing or stumbling, not of a gait; read the comparison only where every body walks.</div>")
+    parts = []
+    if (speeds["ratio"] < BARELY_MOVING_RATIO).any():
+        parts.append(f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the '
+                     f"commanded speed over all terrains): {html.escape(lines)}. Their CoT is the cost of standing, "
+                     f"not of a gait; do not read the comparison as one of walking bodies.</div>")
+    else:
+        parts.append(f"<p>Mean planar speed during evaluation, per policy: {html.escape(lines)}.</p>")
+        by_terrain = speed_summary(tracking, per_terrain=True, per_seed=True)
+        slow = by_terrain[by_terrain["ratio"] < BARELY_MOVING_RATIO]
+        if not slow.empty:
+            where = "; ".join(f"{terrain_label(terrain)}: " + ", ".join(f"{policy(r)} at {r.ratio:.0%}" for r in part.itertuples())
+                              for terrain, part in slow.groupby("terrain", sort=False))
+            parts.append(f'<div class="warn"><b>On some terrains the policies barely move</b> (under '
+                         f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is "
+                         f"the cost of standing or stumbling, not of a gait; read the comparison only where every "
+                         f"body walks.</div>")
+    return "".join(parts) + _speed_table(tracking)
+
+
+def _speed_table(tracking: pd.DataFrame) -> str:
+    """Measured over commanded planar speed, one row per terrain, one column per policy."""
+    from morphbench.analysis.style import ordered_terrains, terrain_label
+    from morphbench.analysis.tracking import speed_summary
+
+    speeds = speed_summary(tracking, per_terrain=True, per_seed=True)
+    table = speeds.pivot_table(index="terrain", columns=["stroke_m", "seed"], values="ratio")
+    table = table.reindex(ordered_terrains(table.index))
+    table.index = [terrain_label(t) for t in table.index]
+    table.columns = [f"{stroke:g} m, seed {seed}" for stroke, seed in table.columns]
+    return ("<h2>Speed: measured over commanded</h2>" + table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}").to_html(border=0, classes="data")
+            + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step; under 25% the "
+              "policy is standing, 70% or more it walks.</p>")
 
 
 def _provenance(results: SweepResults) -> str:

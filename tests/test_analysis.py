@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -261,7 +262,7 @@ def test_speed_summary_and_the_standing_warning():
     assert speeds.loc[0.15, "ratio"] == pytest.approx(math.hypot(0.3, 0.2) / 0.5)
     assert "barely move" not in _speed_check(synthetic_tracking())
     standing = synthetic_tracking().assign(vx=0.01, vy=0.0)
-    assert "barely move" in _speed_check(standing) and "0.01 m/s of 0.50 m/s" in _speed_check(standing)
+    assert "barely move" in _speed_check(standing) and "0 m seed 0: 0.01 m/s of 0.50 m/s" in _speed_check(standing)
     # Walking on average but not on one terrain: that terrain is named, with each slow body.
     tracking = synthetic_tracking()
     slow = (tracking["terrain"] == "wavy") & (tracking["stroke_m"] == 0.15)
@@ -269,5 +270,29 @@ def test_speed_summary_and_the_standing_warning():
     by_terrain = speed_summary(tracking, per_terrain=True).set_index(["terrain", "stroke_m"])
     assert by_terrain.loc[("wavy", 0.15), "ratio"] == pytest.approx(0.1)
     check = _speed_check(tracking)
-    assert "On some terrains the policies barely move" in check and "wavy: 0.15 m at 10%" in check
-    assert "flat" not in check.split("barely move")[-1]
+    assert "On some terrains the policies barely move" in check and "Wavy: 0.15 m seed 0 at 10%" in check
+    assert "Flat" not in check.split("barely move")[-1].split("</div>")[0]
+
+
+def test_one_standing_seed_is_named_though_the_other_walks():
+    """Averaged over seeds, a walking seed would hide a standing one (the quick preset's seed 1 stood)."""
+    from morphbench.analysis.tracking import speed_summary
+    from morphbench.report import _speed_check
+
+    walking = synthetic_tracking()
+    standing = synthetic_tracking().assign(seed=1)
+    standing.loc[standing["stroke_m"] == 0.0, ["vx", "vy"]] = 0.02, 0.0
+    tracking = pd.concat([walking, standing], ignore_index=True)
+    pooled = speed_summary(tracking).set_index("stroke_m")
+    assert pooled.loc[0.0, "ratio"] > 0.25  # the seed-pooled mean walks ...
+    per_seed = speed_summary(tracking, per_seed=True).set_index(["stroke_m", "seed"])
+    assert per_seed.loc[(0.0, 1), "ratio"] == pytest.approx(0.04)  # ... one seed does not
+    check = _speed_check(tracking)
+    assert "Some policies barely move" in check and "0 m seed 1: 0.02 m/s of 0.50 m/s" in check
+    table = check.split("<h2>Speed: measured over commanded</h2>")[1]
+    header = re.findall(r"<th>([^<]*)</th>", table.split("</thead>")[0])
+    assert header[-4:] == ["0 m, seed 0", "0 m, seed 1", "0.15 m, seed 0", "0.15 m, seed 1"]
+    rows = [re.findall(r"<t[hd]>([^<]*)</t[hd]>", row) for row in table.split("<tbody>")[1].split("</tr>")[:-1]]
+    assert [row[0] for row in rows] == ["Wavy", "Flat"]
+    assert rows[1][1:] == [f"{math.hypot(0.6, 0.1) / 0.5:.0%}", "4%", f"{math.hypot(0.3, 0.2) / 0.5:.0%}",
+                           f"{math.hypot(0.3, 0.2) / 0.5:.0%}"]
