@@ -217,6 +217,8 @@ def _cases() -> list:
                     "task.control_dt_s=0", "task.control_dt_s=0.013", "task.terrain_level=13",
                     "task.terrain_seed=-1", "task.episode_length_s=-5", "task.randomization.variants=0",
                     "task.randomization.friction=[1,0.5]", "task.tracking_sigma=0",
+                    "task.curriculum.kinds=[]", "task.curriculum.kinds=[\"flat\"]",
+                    "task.curriculum.kinds=[\"stairs_up\",\"stairs_up\"]", "task.curriculum.kinds=stairs_up",
                     "task.observation_scales=[]", "task.observation_scales=[[\"heights\",1],[\"heights\",2]]",
                     "no-equals-sign", "=1", "task.=1"]:
         add(f"train-set-{setting}", [*train, "--stroke", "0", "--set", setting])

@@ -187,6 +187,22 @@ def test_training_map_layout(curriculum):
     assert curriculum.spawn_origins_m[11, stairs_up, 2] == pytest.approx(-3.5, abs=1e-5)
 
 
+def test_a_curriculum_of_one_kind_has_one_column_of_its_twelve_levels():
+    from morphbench.env.build import make_terrain
+    from morphbench.env.config import TaskConfig, apply_overrides
+
+    task = apply_overrides(TaskConfig(), {"curriculum.kinds": ["smooth_slope"]})
+    terrain, driven = make_terrain("curriculum", task)
+    assert driven and terrain.shape == (12, 1) and terrain.kinds == ("smooth_slope",)
+    # Pyramids: the 2 m platform of level l stands tan(slope_l) × 3 m above its tile's edge.
+    border = 100
+    heights = terrain.heightfield.heights_m
+    for level in (1, 12):
+        tile = heights[border + 80 * (level - 1): border + 80 * level + 1, border: border + 81]
+        slope = gen.level_params("smooth_slope", level).slope_rad
+        assert tile.max() - tile.min() == pytest.approx(np.tan(slope) * 3.0, rel=0.03)
+
+
 def test_evaluation_map_is_a_five_by_five_tiling_with_the_centre_at_the_origin():
     terrain = evaluation_map("random_obstacles", seed=1)
     assert terrain.shape == (5, 5)

@@ -22,7 +22,7 @@ __all__ = ["LocomotionEnv", "PhysicsState", "TaskConfig", "make_env", "make_terr
 def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
     """'curriculum' | KIND | 'eval:KIND' → the map, and whether the curriculum drives it."""
     if terrain == "curriculum":
-        return training_map(seed=config.terrain_seed), True
+        return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds), True
     if terrain.startswith("eval:"):
         return evaluation_map(terrain.removeprefix("eval:"), seed=config.terrain_seed), False
     generators.check_kind(terrain)

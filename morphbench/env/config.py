@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 from morphbench.errors import MorphbenchError
+from morphbench.terrain.generators import TRAINING_KINDS
 
 BACKENDS = ("auto", "mjx", "mujoco")
 """Physics engines of the task: MJX, MuJoCo C, or auto (MJX on a GPU, else MuJoCo C)."""
@@ -77,6 +78,9 @@ class CurriculumConfig:
     """Promoted when it walked farther than this fraction of a tile's side (4 m of 8 m)."""
     demote_fraction_of_command: float = 0.5
     """Demoted when it walked less than this fraction of its commanded distance over an episode."""
+    kinds: tuple[str, ...] = TRAINING_KINDS
+    """The map's terrain columns (the paper's five); one kind, e.g. ("smooth_slope",), makes a
+    curriculum of that kind alone."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -243,4 +247,8 @@ def check_task(config: TaskConfig) -> TaskConfig:
     validate.number(config.curriculum.initial_max_level, "setting task.curriculum.initial_max_level", 1, 12)
     for name in ("promote_fraction_of_tile", "demote_fraction_of_command"):
         validate.number(getattr(config.curriculum, name), f"setting task.curriculum.{name}", 0.0)
+    kinds = config.curriculum.kinds
+    if not kinds or len(set(kinds)) != len(kinds) or not set(kinds) <= set(TRAINING_KINDS):
+        raise MorphbenchError(f"setting task.curriculum.kinds must name each terrain at most once, from "
+                              f"{', '.join(TRAINING_KINDS)}; got {list(kinds)}.")
     return config

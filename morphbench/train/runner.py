@@ -201,8 +201,10 @@ def train(
             checkpoint.save(checkpoints / BEST, state)
         mean_rate = session_steps / (time.perf_counter() - session_start)
         eta = (config.iterations - iteration) * config.ppo.env_steps_per_iteration / mean_rate
+        # No episode ended in this iteration: there is no episode reward to show (NaN in metrics.csv).
+        reward = f"{row['episode_reward']:8.3f}" if np.isfinite(row["episode_reward"]) else f"{'—':>8}"
         print_fn(f"iter {iteration:>5}/{config.iterations}  steps {row['env_steps'] / 1e6:7.2f}M  "
-                 f"reward {row['episode_reward']:8.3f}  tracking {row['tracking_lin_vel']:.3f}  "
+                 f"reward {reward}  tracking {row['tracking_lin_vel']:.3f}  "
                  f"level {row['terrain_level']:5.2f}  {rate:8,.0f} steps/s  ETA {_format_duration(eta)}")
     if not (checkpoints / BEST).exists():
         checkpoint.save(checkpoints / BEST, state)
