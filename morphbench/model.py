@@ -40,7 +40,9 @@ class ModelConfig:
     """Everything `build_spec` adds to the URDF. Defaults are documented in docs/model.md."""
 
     revolute_drive: JointDrive = JointDrive(kp=400.0, kv=20.0, armature=0.1)
-    """Menagerie's Spot gains and armature for every revolute joint."""
+    """MuJoCo Playground's Spot XML (`spot_mjx_feetonly.xml`) gains and armature for every revolute
+    joint: not Menagerie's (kp 500, kv 40, no armature). The choice of one source and its effect on
+    the CoT are open (the fidelity issue; docs/model.md)."""
     slide_drive: JointDrive = JointDrive(kp=6000.0, kv=150.0, armature=1.0)
     """Stiff enough that one leg's static load (≈130 N) sags the slide by ≈2 cm."""
     timestep_s: float = 0.005

@@ -54,7 +54,8 @@
   <xacro:property name="slide_effort" value="500"/>
   <xacro:property name="slide_velocity" value="1.5"/>
 
-  <!-- Joint friction (frictionloss) and damping: Menagerie's values for the revolute joints. -->
+  <!-- Joint friction (frictionloss) and damping of the revolute joints: MuJoCo Playground's Spot
+       XML (Menagerie's Spot has none). Actuators pay them, so they enter the CoT: see docs/model.md. -->
   <xacro:property name="revolute_damping" value="2.0"/>
   <xacro:property name="revolute_friction" value="0.2"/>
   <xacro:property name="slide_damping" value="10.0"/>
