@@ -1,4 +1,7 @@
-"""What every figure shares: the paper's terrain names and order, stroke labels and colours."""
+"""What every figure shares: the paper's terrain names and order, body labels and colours.
+
+Figures compare bodies along one parameter, `by`: the stroke (the paper's question) or another
+co-design axis of `morphbench.morphology.AXES` (a column of every results table)."""
 
 from __future__ import annotations
 
@@ -41,6 +44,40 @@ def stroke_colours(strokes) -> dict[float, tuple]:
         for i, stroke in enumerate(others):
             colours[stroke] = cmap(0.1 + 0.8 * i / (len(others) - 1))
     return {s: colours[s] for s in strokes}
+
+
+def axis_label(by: str) -> str:
+    """'prismatic stroke [m]', 'foot radius [m]'."""
+    from morphbench.morphology import AXES
+
+    return AXES[by].label
+
+
+def body_label(by: str, value: float) -> str:
+    """The paper's words for its two bodies; another axis's value with its name and unit."""
+    from morphbench.morphology import AXES
+
+    return stroke_label(value) if by == "stroke_m" else AXES[by].value_label(value)
+
+
+def body_colours(by: str, values) -> dict[float, tuple]:
+    """Stroke colours for strokes; for another axis one red value, or several from small to large."""
+    if by == "stroke_m":
+        return stroke_colours(values)
+    values = sorted(set(float(v) for v in values))
+    cmap = plt.get_cmap("viridis")
+    if len(values) == 1:
+        return {values[0]: (0.80, 0.10, 0.10, 1.0)}
+    return {v: cmap(0.1 + 0.8 * i / (len(values) - 1)) for i, v in enumerate(values)}
+
+
+def baseline_value(by: str, values) -> float:
+    """What other bodies are compared with: plain Spot's value when the sweep has it, else the smallest."""
+    from morphbench.morphology import PLAIN_SPOT
+
+    plain = float(getattr(PLAIN_SPOT, by))
+    values = [float(v) for v in values]
+    return plain if plain in values else min(values)
 
 
 def panel_grid(count: int, columns: int = 4, size=(3.2, 2.6)):

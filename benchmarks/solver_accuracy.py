@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from morphbench import rundir
 from morphbench.evaluate.protocol import evaluation_env, run_task
 from morphbench.train.policy import load_policy, read_run_config
 
@@ -39,7 +40,7 @@ SETTINGS = {  # name: (timestep_s, solver iterations, line-search iterations)
 def record_gait(run_dir: str, robots: int, seconds: float):
     """The policy walking forward: start states, targets per control step, the model, control dt."""
     record = read_run_config(run_dir)
-    env, reset, step, _ = evaluation_env(float(record["stroke_m"]), "flat", 0, run_task(record),
+    env, reset, step, _ = evaluation_env(rundir.morphology(record), "flat", 0, run_task(record),
                                          spawn_at_centre=False)
     policy = load_policy(run_dir, "latest")
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(3), robots)), jnp.array([0.5, 0.0, 0.0]))

@@ -14,7 +14,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.settings import MAX_VIDEO_S, MAX_WALK_ROBOTS, WALK_ROBOTS, WALK_SEED, Protocol
 from morphbench.files import probe_writable, write_atomically
 from morphbench import validate
-from morphbench.morphology import MAX_STROKE_M, Morphology
+from morphbench.morphology import MAX_STROKE_M, PLAIN_SPOT, Morphology
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
@@ -34,15 +34,28 @@ class _Parser(argparse.ArgumentParser):
 def _command_model(args: argparse.Namespace) -> None:
     from morphbench.model import write_model  # mujoco and xacro load only when needed
 
-    morphology = Morphology(
+    urdf_path, xml_path, summary = write_model(_morphology(args), args.out)
+    print(summary.format())
+    print(f"wrote                  {urdf_path}")
+    print(f"wrote                  {xml_path}")
+
+
+def _morphology(args: argparse.Namespace) -> Morphology:
+    """The body of --stroke, --foot-radius and --actuator-mass, validated."""
+    return Morphology(
         stroke_m=validate.number(args.stroke, "stroke"),
         foot_radius_m=validate.number(args.foot_radius, "foot radius"),
         actuator_mass_kg=validate.number(args.actuator_mass, "actuator mass"),
     )
-    urdf_path, xml_path, summary = write_model(morphology, args.out)
-    print(summary.format())
-    print(f"wrote                  {urdf_path}")
-    print(f"wrote                  {xml_path}")
+
+
+def _add_body_arguments(parser: argparse.ArgumentParser, stroke_help: str) -> None:
+    parser.add_argument("--stroke", required=True, metavar="M", help=stroke_help)
+    parser.add_argument("--foot-radius", default=f"{PLAIN_SPOT.foot_radius_m:g}", metavar="M",
+                        help=f"sphere foot radius in metres (default {PLAIN_SPOT.foot_radius_m:g}, Menagerie's Spot)")
+    parser.add_argument("--actuator-mass", default=f"{PLAIN_SPOT.actuator_mass_kg:g}", metavar="KG",
+                        help=f"mass of each added linear actuator in kg, used when stroke > 0 "
+                             f"(default {PLAIN_SPOT.actuator_mass_kg:g})")
 
 
 def _checked_output_path(text: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
@@ -99,8 +112,7 @@ def _command_train(args: argparse.Namespace) -> None:
     from morphbench.env.config import BACKENDS
     from morphbench.train.config import parse_setting, resolve_config
 
-    stroke_m = validate.number(args.stroke, "stroke")
-    Morphology(stroke_m)  # validates before anything heavy starts
+    morphology = _morphology(args)  # validates before anything heavy starts
     if args.backend not in BACKENDS:
         raise MorphbenchError(f"Unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}.")
     seed = validate.seed(args.seed)
@@ -111,7 +123,7 @@ def _command_train(args: argparse.Namespace) -> None:
     rundir.check_output_folder(out)
     from morphbench.train.runner import train
 
-    train(stroke_m, config, out, seed=seed, backend=args.backend, resume=args.resume)
+    train(morphology, config, out, seed=seed, backend=args.backend, resume=args.resume)
     print(f"done: {out}")
 
 
@@ -179,7 +191,8 @@ def _sweep_spec(args: argparse.Namespace):
     from morphbench.sweep.runner import SWEEP_FILE
     from morphbench.train.config import parse_setting
 
-    flags = {"--seeds": args.seeds, "--preset": args.preset, "--set": args.set or None, "--terrains": args.terrains,
+    flags = {"--foot-radii": args.foot_radii, "--actuator-masses": args.actuator_masses, "--seeds": args.seeds,
+             "--preset": args.preset, "--set": args.set or None, "--terrains": args.terrains,
              "--eval-runs": args.eval_runs, "--eval-duration": args.eval_duration, "--backend": args.backend}
     given = [flag for flag, value in flags.items() if value is not None]
     if args.sweep_file is not None:
@@ -198,8 +211,12 @@ def _sweep_spec(args: argparse.Namespace):
         duration_s=(validate.number(args.eval_duration, "evaluation duration")
                     if args.eval_duration is not None else defaults.duration_s)).checked()
     settings = tuple(sorted(parse_setting(text) for text in args.set or ()))
+    others = {key: sweep_spec.parse_list(text, flag.removeprefix("--"), float)
+              for key, flag, text in (("foot_radii_m", "--foot-radii", args.foot_radii),
+                                      ("actuator_masses_kg", "--actuator-masses", args.actuator_masses))
+              if text is not None}
     return sweep_spec.SweepSpec(
-        strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float),
+        strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float), **others,
         seeds=sweep_spec.parse_list(args.seeds or "0", "seeds", int),
         preset=args.preset or "quick", settings=settings, backend=args.backend or "auto", evaluation=protocol)
 
@@ -252,22 +269,8 @@ def build_parser() -> argparse.ArgumentParser:
             "joints, total mass, standing base height, leg reach and prismatic range."
         ),
     )
-    model.add_argument(
-        "--stroke",
-        required=True,
-        metavar="M",
-        help=f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}; 0 means plain Spot (12 joints)",
-    )
+    _add_body_arguments(model, f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}; 0 means plain Spot (12 joints)")
     model.add_argument("--out", required=True, metavar="DIR", help="folder to write the two files into")
-    model.add_argument(
-        "--foot-radius", default="0.036", metavar="M", help="sphere foot radius in metres (default 0.036)"
-    )
-    model.add_argument(
-        "--actuator-mass",
-        default="0.5",
-        metavar="KG",
-        help="mass of each added linear actuator in kg, used when stroke > 0 (default 0.5)",
-    )
     model.set_defaults(handler=_command_model)
 
     terrain = commands.add_parser(
@@ -297,7 +300,7 @@ def build_parser() -> argparse.ArgumentParser:
             "model/, metrics.csv, tensorboard/ and checkpoints/ into --out."
         ),
     )
-    train.add_argument("--stroke", required=True, metavar="M", help=f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}")
+    _add_body_arguments(train, f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}")
     train.add_argument("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)")
     train.add_argument("--seed", default="0", metavar="N", help="seed of networks, envs and randomisation (default 0)")
     train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
@@ -373,6 +376,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml")
     sweep.add_argument("--strokes", metavar="M1,M2", help="prismatic strokes in metres, e.g. 0,0.15")
+    sweep.add_argument("--foot-radii", metavar="M1,M2",
+                       help=f"foot radii in metres, e.g. 0.03,0.05 (default {PLAIN_SPOT.foot_radius_m:g}); a sweep "
+                            f"varies the stroke or one other body parameter")
+    sweep.add_argument("--actuator-masses", metavar="KG1,KG2",
+                       help=f"mass of each added linear actuator in kg (default {PLAIN_SPOT.actuator_mass_kg:g})")
     sweep.add_argument("--seeds", metavar="S1,S2", help="training seeds (default 0)")
     sweep.add_argument("--preset", choices=PRESETS, help="the recipe's size (default quick)")
     sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)")

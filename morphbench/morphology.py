@@ -38,8 +38,35 @@ class Morphology:
 
     @property
     def name(self) -> str:
-        """A file-name-safe label, e.g. `spot_stroke_150mm`."""
-        return f"spot_stroke_{self.stroke_m * 1000:g}mm"
+        """A file-name-safe label, e.g. `spot_stroke_150mm`; a parameter away from its default is
+        added, e.g. `spot_stroke_150mm_foot_50mm`."""
+        extra = "".join(f"_{axis.short}_{getattr(self, axis.field) * axis.file_scale:g}{axis.file_unit}"
+                        for axis in AXES.values() if axis.field != "stroke_m" and self._differs(axis.field))
+        return f"spot_stroke_{self.stroke_m * 1000:g}mm{extra}"
+
+    def _differs(self, field: str) -> bool:
+        return getattr(self, field) != getattr(PLAIN_SPOT, field)
+
+    def describe(self) -> str:
+        """'stroke 0.15 m', with any other parameter that differs from plain Spot's: '…, foot radius 0.05 m'."""
+        parts = [f"stroke {self.stroke_m:g} m"]
+        parts += [f"{axis.words} {getattr(self, axis.field):g} {axis.unit}" for axis in AXES.values()
+                  if axis.field != "stroke_m" and self._differs(axis.field)]
+        return ", ".join(parts)
+
+    def record(self) -> dict[str, float]:
+        """What a run record keeps of its body."""
+        return {f.name: float(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_record(cls, record: dict) -> "Morphology":
+        """The body of a run record; records written before bodies had more than a stroke say only that."""
+        body = record.get("morphology")
+        if body is None:
+            return cls(record["stroke_m"])
+        if not isinstance(body, dict) or set(body) - {f.name for f in dataclasses.fields(cls)}:
+            raise MorphbenchError(f"The body of a run record must be a table of {', '.join(AXES)}, got {body!r}.")
+        return cls(**body)
 
     def xacro_mappings(self) -> dict[str, str]:
         """The xacro arguments that generate this variant."""
@@ -57,3 +84,38 @@ def _check_range(what: str, value: object, low: float, high: float, unit: str) -
         raise MorphbenchError(
             f"The {what} must be between {low:g} and {high:g} {unit}, got {value:g}."
         )
+
+
+PLAIN_SPOT = Morphology()
+
+
+@dataclasses.dataclass(frozen=True)
+class Axis:
+    """One body parameter a co-design sweep can vary."""
+
+    field: str
+    """The Morphology field, and the column of every results table."""
+    sweep_key: str
+    """Its list in a sweep's TOML."""
+    words: str
+    unit: str
+    short: str
+    """In run and file names."""
+    file_scale: float
+    file_unit: str
+
+    @property
+    def label(self) -> str:
+        """An axis label: 'prismatic stroke [m]'."""
+        return f"{'prismatic ' if self.field == 'stroke_m' else ''}{self.words} [{self.unit}]"
+
+    def value_label(self, value: float) -> str:
+        return f"{self.words} {value:g} {self.unit}"
+
+
+AXES = {
+    "stroke_m": Axis("stroke_m", "strokes_m", "stroke", "m", "stroke", 1000, "mm"),
+    "foot_radius_m": Axis("foot_radius_m", "foot_radii_m", "foot radius", "m", "foot", 1000, "mm"),
+    "actuator_mass_kg": Axis("actuator_mass_kg", "actuator_masses_kg", "actuator mass", "kg", "act", 1000, "g"),
+}
+"""Every co-design axis, by Morphology field; a sweep varies the stroke or one other."""

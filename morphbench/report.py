@@ -90,7 +90,8 @@ def _fig4(results: SweepResults, out: Path) -> list[Path]:
     from morphbench.analysis.curves import plot_training_curves
 
     metrics = _need(results.metrics, "training metrics")
-    figure = plot_training_curves(metrics, {"episode_reward": "Mean total reward during training"}, "episode reward")
+    figure = plot_training_curves(metrics, {"episode_reward": "Mean total reward during training"}, "episode reward",
+                                  by=_by(results))
     return save_figure(figure, out / "fig4_reward")
 
 
@@ -100,7 +101,7 @@ def _fig5(results: SweepResults, out: Path) -> list[Path]:
     metrics = _need(results.metrics, "training metrics")
     figure = plot_training_curves(
         metrics, {"tracking_lin_vel": "Linear velocity tracking (x, y)", "tracking_ang_vel": "Yaw rate tracking"},
-        "tracking reward (1 = perfect)")
+        "tracking reward (1 = perfect)", by=_by(results))
     return save_figure(figure, out / "fig5_tracking_reward")
 
 
@@ -108,7 +109,8 @@ def _tracking_figure(quantity: str, stem: str) -> Callable[[SweepResults, Path],
     def make(results: SweepResults, out: Path) -> list[Path]:
         from morphbench.analysis.tracking import plot_tracking
 
-        return save_figure(plot_tracking(_need(results.tracking, "an evaluation"), quantity), out / stem)
+        return save_figure(plot_tracking(_need(results.tracking, "an evaluation"), quantity, by=_by(results)),
+                           out / stem)
 
     return make
 
@@ -116,45 +118,55 @@ def _tracking_figure(quantity: str, stem: str) -> Callable[[SweepResults, Path],
 def _table2(results: SweepResults, out: Path) -> list[Path]:
     from morphbench.analysis import cot
 
-    table = cot.cot_table(_need(results.cot, "an evaluation"))
+    by = _by(results)
+    table = cot.cot_table(_need(results.cot, "an evaluation"), by=by)
     protocol = results.spec.evaluation
     caption = (f"Average Cost of Transport from {protocol.runs} {protocol.duration_s:g} s runs per training seed "
                f"({len(results.spec.seeds)} seed{'s' * (len(results.spec.seeds) > 1)}), mean ± 95% interval")
     paths = [out / "table2_cot.csv", out / "table2_cot.md", out / "table2_cot.tex"]
     write_atomically(paths[0], lambda tmp: table.to_csv(tmp, index=False))
-    write_text_atomically(paths[1], cot.to_markdown(table))
-    write_text_atomically(paths[2], cot.to_latex(table, caption))
+    write_text_atomically(paths[1], cot.to_markdown(table, by=by))
+    write_text_atomically(paths[2], cot.to_latex(table, caption, by=by))
     return paths
 
 
 def _paired(results: SweepResults, out: Path) -> list[Path]:
     from morphbench.analysis import cot
     from morphbench.analysis.codesign import plot_paired_differences
+    from morphbench.analysis.style import baseline_value
 
+    by = _by(results)
     frame = _need(results.cot, "an evaluation")
-    if not (frame["stroke_m"] == 0).any() or frame["stroke_m"].nunique() < 2:
-        raise Unavailable("paired comparisons need evaluated runs of stroke 0 and of another stroke")
-    paired = cot.paired_differences(frame)
+    if (by == "stroke_m" and not (frame["stroke_m"] == 0).any()) or frame[by].nunique() < 2:
+        raise Unavailable("paired comparisons need evaluated runs of stroke 0 and of another stroke" if by == "stroke_m"
+                          else f"paired comparisons need evaluated runs of two values of {results.spec.axis.words}")
+    paired = cot.paired_differences(frame, baseline_value(by, results.spec.values(results.spec.axis)), by=by)
     path = out / "paired_cot.csv"
     write_atomically(path, lambda tmp: paired.to_csv(tmp, index=False))
-    return [path, *save_figure(plot_paired_differences(paired), out / "paired_cot")]
+    return [path, *save_figure(plot_paired_differences(paired, by=by), out / "paired_cot")]
 
 
 def _codesign(results: SweepResults, out: Path) -> list[Path]:
     from morphbench.analysis import cot
     from morphbench.analysis.codesign import plot_cot_vs_stroke
 
-    return save_figure(plot_cot_vs_stroke(cot.cot_table(_need(results.cot, "an evaluation"))),
+    by = _by(results)
+    return save_figure(plot_cot_vs_stroke(cot.cot_table(_need(results.cot, "an evaluation"), by=by), by=by),
                        out / "codesign_cot_vs_stroke")
 
 
 def _tracking_errors(results: SweepResults, out: Path) -> list[Path]:
     from morphbench.analysis.tracking import tracking_errors
 
-    errors = tracking_errors(_need(results.tracking, "an evaluation"))
+    errors = tracking_errors(_need(results.tracking, "an evaluation"), by=_by(results))
     path = out / "tracking_errors.csv"
     write_atomically(path, lambda tmp: errors.to_csv(tmp, index=False))
     return [path]
+
+
+def _by(results: SweepResults) -> str:
+    """The body parameter the sweep compares along (its results' column): the stroke, or the one other it varies."""
+    return results.spec.axis.field
 
 
 ARTEFACTS: dict[str, Artefact] = {
@@ -166,8 +178,10 @@ ARTEFACTS: dict[str, Artefact] = {
     "fig10_height": Artefact("Fig. 10: measured and desired base height",
                              _tracking_figure("base_height", "fig10_height")),
     "table2_cot": Artefact("Table II: Cost of Transport per terrain", _table2),
-    "paired_cot": Artefact("Paired CoT difference against plain Spot (same seeds and commands)", _paired),
-    "codesign_cot_vs_stroke": Artefact("Cost of Transport against the prismatic stroke", _codesign),
+    "paired_cot": Artefact("Paired CoT difference against plain Spot, or the baseline body (same seeds and commands)",
+                           _paired),
+    "codesign_cot_vs_stroke": Artefact("Cost of Transport against the prismatic stroke (or the body parameter swept)",
+                                       _codesign),
     "tracking_errors": Artefact("RMS tracking errors during evaluation", _tracking_errors),
 }
 
@@ -265,7 +279,7 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
              f"<p>Generated {datetime.datetime.now().isoformat(timespec='seconds')} from "
              f"<code>{html.escape(str(results.directory.resolve()))}</code>.</p>",
              f"<p>{_budget(results)}</p>",
-             f"<p>Strokes {', '.join(f'{s:g} m' for s in spec.strokes_m)}; training seeds "
+             f"<p>{html.escape(_bodies(spec))}; training seeds "
              f"{', '.join(map(str, spec.seeds))}; evaluation: {html.escape(spec.evaluation.terrains)} terrains, "
              f"{spec.evaluation.runs} runs of {spec.evaluation.duration_s:g} s, command seed {spec.evaluation.seed}. "
              f"Recipe hash{'es' if len(hashes) > 1 else ''}: {html.escape(', '.join(hashes) or 'none yet')}.</p>"]
@@ -276,19 +290,29 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
                      "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")
     if not results.tracking.empty:
-        parts.append(_speed_check(results.tracking))
+        parts.append(_speed_check(results.tracking, _by(results)))
+    if not results.cot.empty:
+        parts.append(_fall_check(results.cot, _by(results)))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
     if not results.cot.empty:
-        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot)), index=True)
+        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot, by=_by(results)), _by(results)),
+                                                                   index=True)
                      + "<p>Mean ± half-width of the 95% Student-t interval over every training seed and evaluation "
                        "run that stood; fallen runs are counted, not averaged. Files: "
                        '<a href="table2_cot.csv">CSV</a>, <a href="table2_cot.md">Markdown</a>, '
                        '<a href="table2_cot.tex">LaTeX</a>.</p>')
     paired_path = results.directory / REPORT_DIR / "paired_cot.csv"
     if "paired_cot" in made:
-        parts.append("<h2>Paired differences against plain Spot</h2>" + _table_html(pd.read_csv(paired_path))
-                     + "<p>CoT(stroke) − CoT(0) on the same training seed, commands and run; negative favours the "
-                       "prismatic joint.</p>")
+        if _by(results) == "stroke_m":
+            heading, text = "plain Spot", "CoT(stroke) − CoT(0) on the same training seed, commands and run; " \
+                                          "negative favours the prismatic joint."
+        else:
+            axis = results.spec.axis
+            heading, text = f"the baseline {axis.words}", (
+                f"CoT({axis.words}) − CoT(baseline {axis.words}, column baseline_{axis.field}) on the same training "
+                f"seed, commands and run; negative favours the other {axis.words}.")
+        parts.append(f"<h2>Paired differences against {html.escape(heading)}</h2>"
+                     + _table_html(pd.read_csv(paired_path)) + f"<p>{html.escape(text)}</p>")
     if "tracking_errors" in made:
         parts.append("<h2>Tracking errors (RMS)</h2>" + _table_html(pd.read_csv(made["tracking_errors"][0])))
     for name, paths in made.items():
@@ -311,7 +335,19 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
             f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
 
 
-def _speed_check(tracking: pd.DataFrame) -> str:
+def _bodies(spec) -> str:
+    """'Strokes 0 m, 0.15 m', or, along another axis, 'Stroke 0.15 m; foot radius 0.036 m, 0.05 m'."""
+    from morphbench.morphology import AXES, PLAIN_SPOT
+
+    strokes = ", ".join(f"{s:g} m" for s in spec.strokes_m)
+    text = f"Stroke{'s' * (len(spec.strokes_m) > 1)} {strokes}"
+    for axis in AXES.values():
+        if axis.field != "stroke_m" and spec.values(axis) != (getattr(PLAIN_SPOT, axis.field),):
+            text += f"; {axis.words} " + ", ".join(f"{v:g} {axis.unit}" for v in spec.values(axis))
+    return text
+
+
+def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
     """Say loudly when a policy stands rather than walks: a CoT table of standing robots looks like data.
 
     Checked per trained policy (stroke and seed), so one seed that stands is named even when the
@@ -320,9 +356,9 @@ def _speed_check(tracking: pd.DataFrame) -> str:
     from morphbench.analysis.tracking import BARELY_MOVING_RATIO, speed_summary
 
     def policy(row) -> str:
-        return f"{row.stroke_m:g} m seed {row.seed}"
+        return f"{_policy_body(by, getattr(row, by))} seed {row.seed}"
 
-    speeds = speed_summary(tracking, per_seed=True)
+    speeds = speed_summary(tracking, per_seed=True, by=by)
     lines = "; ".join(f"{policy(r)}: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
                       for r in speeds.itertuples())
     parts = []
@@ -332,7 +368,7 @@ def _speed_check(tracking: pd.DataFrame) -> str:
                      f"not of a gait; do not read the comparison as one of walking bodies.</div>")
     else:
         parts.append(f"<p>Mean planar speed during evaluation, per policy: {html.escape(lines)}.</p>")
-        by_terrain = speed_summary(tracking, per_terrain=True, per_seed=True)
+        by_terrain = speed_summary(tracking, per_terrain=True, per_seed=True, by=by)
         slow = by_terrain[by_terrain["ratio"] < BARELY_MOVING_RATIO]
         if not slow.empty:
             where = "; ".join(f"{terrain_label(terrain)}: " + ", ".join(f"{policy(r)} at {r.ratio:.0%}" for r in part.itertuples())
@@ -341,19 +377,48 @@ def _speed_check(tracking: pd.DataFrame) -> str:
                          f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is "
                          f"the cost of standing or stumbling, not of a gait; read the comparison only where every "
                          f"body walks.</div>")
-    return "".join(parts) + _speed_table(tracking)
+    return "".join(parts) + _speed_table(tracking, by)
 
 
-def _speed_table(tracking: pd.DataFrame) -> str:
+FALL_WARNING_FRACTION = 0.5
+"""A policy that falls in at least this share of a terrain's evaluation runs has no gait there to compare."""
+
+
+def _fall_check(cot: pd.DataFrame, by: str = "stroke_m") -> str:
+    """Say loudly where policies fall: Table II averages only the runs that stood, which can be one of five."""
+    from morphbench.analysis.style import ordered_terrains, terrain_label
+
+    fell = cot.assign(fell=cot["fell"].astype(bool)).groupby(["terrain", by, "seed"])["fell"].agg(["sum", "size"])
+    often = fell[fell["sum"] >= FALL_WARNING_FRACTION * fell["size"]].reset_index()
+    if often.empty:
+        return ""
+    sentences = []
+    for terrain in ordered_terrains(often["terrain"]):
+        rows = often[often["terrain"] == terrain].itertuples()
+        sentences.append(f"{terrain_label(terrain)}: " + ", ".join(
+            f"{_policy_body(by, getattr(r, by))} seed {r.seed} fell in {r.sum} of {r.size}" for r in rows))
+    where = "; ".join(sentences)
+    return (f'<div class="warn"><b>On some terrains the policies fall</b> (in at least '
+            f"{FALL_WARNING_FRACTION:.0%} of the evaluation runs): {html.escape(where)}. Table II averages the runs "
+            f"that stood, so there its CoT is of the few that did, not of a gait that works.</div>")
+
+
+def _policy_body(by: str, value: float) -> str:
+    from morphbench.analysis.style import body_label
+
+    return f"{value:g} m" if by == "stroke_m" else body_label(by, value)
+
+
+def _speed_table(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
     """Measured over commanded planar speed, one row per terrain, one column per policy."""
     from morphbench.analysis.style import ordered_terrains, terrain_label
     from morphbench.analysis.tracking import speed_summary
 
-    speeds = speed_summary(tracking, per_terrain=True, per_seed=True)
-    table = speeds.pivot_table(index="terrain", columns=["stroke_m", "seed"], values="ratio")
+    speeds = speed_summary(tracking, per_terrain=True, per_seed=True, by=by)
+    table = speeds.pivot_table(index="terrain", columns=[by, "seed"], values="ratio")
     table = table.reindex(ordered_terrains(table.index))
     table.index = [terrain_label(t) for t in table.index]
-    table.columns = [f"{stroke:g} m, seed {seed}" for stroke, seed in table.columns]
+    table.columns = [f"{_policy_body(by, value)}, seed {seed}" for value, seed in table.columns]
     return ("<h2>Speed: measured over commanded</h2>" + table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}").to_html(border=0, classes="data")
             + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step; under 25% the "
               "policy is standing, 70% or more it walks.</p>")

@@ -1,6 +1,7 @@
 """A sweep directory read back as tidy tables (one observation per row), for `morphbench.analysis`.
 
-    runs      one row per run of the sweep: run_name, stroke_m, seed, state, recipe_hash, preset,
+    runs      one row per run of the sweep: run_name, stroke_m, foot_radius_m, actuator_mass_kg (the
+              body's parameters, in every table), seed, state, recipe_hash, preset,
               backend (the engine it trained on), iterations, iterations_done, env_steps_done,
               num_timesteps, train_wall_s, error
     metrics   one row per (run, training iteration): run_name, stroke_m, seed + metrics.csv's columns
@@ -24,10 +25,13 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
+from morphbench.morphology import AXES
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
 
-RUN_COLUMNS = ["run_name", "stroke_m", "seed", "state", "recipe_hash", "preset", "backend", "iterations",
+BODY_COLUMNS = list(AXES)
+"""Every table has a column per body parameter (`morphology.AXES`): stroke_m, foot_radius_m, actuator_mass_kg."""
+RUN_COLUMNS = ["run_name", *BODY_COLUMNS, "seed", "state", "recipe_hash", "preset", "backend", "iterations",
                "iterations_done", "env_steps_done", "num_timesteps", "train_wall_s", "error"]
 
 
@@ -53,7 +57,7 @@ def load_sweep(directory: str | Path) -> SweepResults:
         status = run_status(run, iterations)
         config_path = rundir.config_path(run.directory)
         config = _read_json(config_path) if config_path.exists() else {}
-        keys = {"run_name": run.name, "stroke_m": run.stroke_m, "seed": run.seed}
+        keys = {"run_name": run.name, **run.morphology.record(), "seed": run.seed}
         metrics_path = run.directory / rundir.METRICS
         frame = _read_metrics(metrics_path) if metrics_path.exists() and status["iterations_done"] else None
         if frame is not None:

@@ -88,6 +88,15 @@ def _check_record(record: dict[str, Any], path: Path) -> None:
 
     try:
         validate.number(record["stroke_m"], "stroke")
+        if record.get("morphology") is not None:
+            from morphbench.morphology import Morphology
+
+            body = record["morphology"]
+            if not isinstance(body, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                     for v in body.values()):
+                raise TypeError("'morphology' must be a table of numbers")
+            if Morphology.from_record(record).stroke_m != record["stroke_m"]:
+                raise TypeError("'morphology' and 'stroke_m' disagree")
         validate.seed(record["seed"])
         validate.count(record["observation_size"], "observation size", 1, 100_000)
         validate.count(record["action_size"], "action size", 1, 64)
@@ -118,3 +127,10 @@ def task_overrides(record: dict[str, Any]) -> dict[str, Any]:
 def ppo_settings(record: dict[str, Any]) -> dict[str, Any]:
     """The run's PPOConfig fields."""
     return {key: _as_config_value(value) for key, value in record["train"]["ppo"].items()}
+
+
+def morphology(record: dict[str, Any]):
+    """The body the run trained (a `Morphology`)."""
+    from morphbench.morphology import Morphology
+
+    return Morphology.from_record(record)

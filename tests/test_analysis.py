@@ -274,6 +274,18 @@ def test_speed_summary_and_the_standing_warning():
     assert "Flat" not in check.split("barely move")[-1].split("</div>")[0]
 
 
+def test_terrains_where_policies_fall_are_named():
+    from morphbench.report import _fall_check
+
+    cot = synthetic_cot()
+    assert "fall" not in _fall_check(cot.assign(fell=False))
+    cot["fell"] = (cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.15)
+    check = _fall_check(cot)
+    runs = int(((cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.15) & (cot["seed"] == 0)).sum())
+    assert "On some terrains the policies fall" in check and f"StairsUp: 0.15 m seed 0 fell in {runs} of {runs}" in check
+    assert "Flat" not in check and "0 m seed" not in check
+
+
 def test_one_standing_seed_is_named_though_the_other_walks():
     """Averaged over seeds, a walking seed would hide a standing one (the quick preset's seed 1 stood)."""
     from morphbench.analysis.tracking import speed_summary

@@ -68,6 +68,11 @@ RUN_DAMAGE = {
     "config_old_schema": lambda w: _edit_json(w / "run/config.json", lambda r: r.update(schema_version=1)),
     "config_no_train": lambda w: _edit_json(w / "run/config.json", lambda r: r.pop("train")),
     "config_seed_text": lambda w: _edit_json(w / "run/config.json", lambda r: r.update(seed="zero")),
+    "config_body_out_of_range": lambda w: _edit_json(
+        w / "run/config.json", lambda r: r["morphology"].update(foot_radius_m=5.0)),
+    "config_body_unknown_part": lambda w: _edit_json(w / "run/config.json", lambda r: r["morphology"].update(wings=2)),
+    "config_body_not_its_stroke": lambda w: _edit_json(w / "run/config.json", lambda r: r.update(stroke_m=0.1)),
+    "config_body_text": lambda w: _edit_json(w / "run/config.json", lambda r: r.update(morphology="spot")),
     "config_is_folder": lambda w: ((w / "run/config.json").unlink(), (w / "run/config.json").mkdir()),
     "checkpoint_missing": lambda w: (w / "run/checkpoints/latest.npz").unlink(),
     "checkpoint_random": lambda w: _random_bytes(w / "run/checkpoints/latest.npz", 2000),

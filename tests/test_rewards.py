@@ -79,7 +79,7 @@ def test_feet_air_time_rewards_long_steps_when_asked_to_move():
 
 
 def test_total_is_weight_times_dt_clipped_at_zero():
-    inputs = _standing(command=[1.0, 0, 0], base_height_m=0.2, base_lin_vel=[0.0, 0, 0])
+    inputs = _standing(command=[1.0, 0, 0], base_height_m=0.05, base_lin_vel=[0.0, 0, 0])  # sagging: penalties win
     scales = RewardScales()
     total, weighted = total_reward(inputs, scales, 0.02, clip_at_zero=False)
     for name, value in weighted.items():

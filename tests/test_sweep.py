@@ -155,6 +155,44 @@ def test_ray_executor_runs_a_two_run_sweep_on_a_local_ray(tmp_path):
         assert len(cot) == 1 and np.isfinite(cot["duration_s"]).all()
 
 
+def test_a_sweep_along_the_foot_radius_runs_end_to_end_through_the_report(tmp_path):
+    """Another co-design axis than the stroke: each body is built, trained, evaluated and compared
+    along that axis (two smoke runs)."""
+    out = tmp_path / "feet"
+    result = morphbench("sweep", "--strokes", "0.15", "--foot-radii", "0.036,0.05", "--preset", "smoke", "--set",
+                        "iterations=2", "--backend", "mujoco", "--terrains", "flat", "--eval-runs", "2",
+                        "--eval-duration", "1", "--out", str(out))
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "(stroke 0.15 m, foot radius 0.05 m, seed 0)" in result.stdout
+    status = pd.read_csv(out / "status.csv")
+    assert list(status["run"]) == ["0.15-s0", "0.15-foot0.05-s0"] and set(status["state"]) == {"done"}
+    wide = out / "runs" / "0.15-foot0.05-s0"
+    record = json.loads((wide / "config.json").read_text())
+    assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.05, "actuator_mass_kg": 0.5}
+    # The body trained is the body asked for: its model's foot spheres have the radius.
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(wide / "model" / "spot_stroke_150mm_foot_50mm.xml"))
+    feet = [model.geom(i) for i in range(model.ngeom) if model.geom(i).name.endswith("foot")]
+    assert len(feet) == 4 and all(f.size[0] == pytest.approx(0.05) for f in feet)
+    from morphbench import rundir
+    from morphbench.evaluate.protocol import evaluation_env, run_task
+
+    env, *_ = evaluation_env(rundir.morphology(record), "eval:flat", 0, run_task(record))
+    assert sorted({round(float(env.physics._model.geom(f"{leg}_foot").size[0]), 4) for leg in ("fl", "hr")}) == [0.05]
+    report = morphbench("report", str(out))
+    assert report.returncode == 0, report.stderr[-3000:]
+    table = pd.read_csv(out / "report" / "table2_cot.csv")
+    assert list(table.columns[:2]) == ["terrain", "foot_radius_m"] and sorted(table["foot_radius_m"]) == [0.036, 0.05]
+    assert "| Terrain | foot radius 0.036 m | foot radius 0.05 m |" in (out / "report" / "table2_cot.md").read_text()
+    paired = pd.read_csv(out / "report" / "paired_cot.csv")
+    assert list(paired["foot_radius_m"]) == [0.05] and list(paired["baseline_foot_radius_m"]) == [0.036]
+    runs = pd.read_csv(out / "report" / "runs.csv")
+    assert list(runs["foot_radius_m"]) == [0.036, 0.05] and list(runs["stroke_m"]) == [0.15, 0.15]
+    page = (out / "report" / "index.html").read_text()
+    assert "Stroke 0.15 m; foot radius 0.036 m, 0.05 m" in page and "foot radius 0.05 m, seed 0" in page
+
+
 # --- the sweep definition, without training -------------------------------------------------------
 
 def test_committed_sweeps_load_and_match_the_issue():
@@ -175,6 +213,14 @@ def test_sweep_toml_round_trips(tmp_path):
     path.write_text(sweep_spec.to_toml(spec, "header line"))
     assert sweep_spec.load(path) == spec
     assert [run_name(s, seed) for s, seed in spec.runs()] == ["0-s2", "0.05-s2", "0.3-s2", "0-s0", "0.05-s0", "0.3-s0"]
+    feet = SweepSpec(strokes_m=(0.15,), foot_radii_m=(0.03, 0.036), seeds=(1,))
+    path.write_text(sweep_spec.to_toml(feet))
+    assert sweep_spec.load(path) == feet and feet.axis.field == "foot_radius_m"
+    assert [run_name(body, seed) for body, seed in feet.runs()] == ["0.15-foot0.03-s1", "0.15-s1"]
+    masses = sweep_spec.from_dict({"strokes_m": [0.1], "actuator_masses_kg": [0.25, 1.0]}, "x")
+    assert [run_name(b, s) for b, s in masses.runs()] == ["0.1-act0.25-s0", "0.1-act1-s0"]
+    # A sweep written before bodies had more than a stroke reads as plain Spot's feet and actuators.
+    assert sweep_spec.from_dict({"strokes_m": [0.0, 0.15]}, "x") == SweepSpec(strokes_m=(0.0, 0.15))
 
 
 @pytest.mark.parametrize("text, message", [
@@ -184,6 +230,12 @@ def test_sweep_toml_round_trips(tmp_path):
     ("strokes = [0.1]", "unknown key strokes"),
     ("strokes_m = [0.1]\n[evaluation]\nruns = 'five'", "'runs' must be a whole number"),
     ("strokes_m = [0.1", "not valid TOML"),
+    ("strokes_m = [0.1]\nfoot_radii_m = [0.05, 0.05]", "same foot radius twice"),
+    ("strokes_m = [0.1]\nfoot_radii_m = [0.5]", "foot radius must be between 0.01 and 0.08 m"),
+    ("strokes_m = [0.1]\nfoot_radii_m = []", "foot_radii_m is empty"),
+    ("strokes_m = [0.1]\nfoot_radii_m = ['big']", "'foot_radii_m' must be a list of numbers in m"),
+    ("strokes_m = [0.0, 0.1]\nfoot_radii_m = [0.03, 0.05]", "varies strokes_m and foot_radii_m"),
+    ("strokes_m = [0.0]\nactuator_masses_kg = [0.5, 1.0]", "counts only with a prismatic joint"),
 ])
 def test_bad_sweep_files_get_one_clear_error(tmp_path, text, message):
     path = tmp_path / "bad.toml"
@@ -202,6 +254,7 @@ def test_local_executor_gives_each_run_its_own_gpu(tmp_path, monkeypatch):
     """With GPUs listed by nvidia-smi, runs go one per GPU, side by side (here the runs fail at once:
     their directories hold no run.json, which is all this test needs to see the assignment)."""
     from morphbench.sweep import local
+    from morphbench.morphology import Morphology
     from morphbench.sweep.runner import Progress, Run
 
     fake_bin = tmp_path / "bin"
@@ -215,7 +268,7 @@ def test_local_executor_gives_each_run_its_own_gpu(tmp_path, monkeypatch):
     assert local.visible_gpus() == ["3", "5"]
     monkeypatch.delenv("CUDA_VISIBLE_DEVICES")
 
-    runs = [Run(f"r{i}", 0.0, i, tmp_path / f"r{i}") for i in range(3)]
+    runs = [Run(f"r{i}", Morphology(0.0), i, tmp_path / f"r{i}") for i in range(3)]
     for run in runs:
         run.directory.mkdir()
     lines = []

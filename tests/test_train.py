@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,6 +52,20 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     events = list((smoke_run / "tensorboard").glob("events.out.tfevents.*"))
     assert events and events[0].stat().st_size > 1000
     assert {p.name for p in (smoke_run / "checkpoints").iterdir()} == {"latest.npz", "best.npz"}
+    assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.036, "actuator_mass_kg": 0.5}
+
+
+def test_resuming_with_another_body_is_refused_before_anything_is_written(smoke_run, tmp_path):
+    from morphbench.morphology import Morphology
+    from morphbench.train.runner import train
+
+    copy = tmp_path / "copy"
+    shutil.copytree(smoke_run, copy)
+    before = {p: p.stat().st_mtime_ns for p in copy.rglob("*")}
+    with pytest.raises(MorphbenchError, match="another recipe, body or seed"):
+        train(Morphology(0.15, foot_radius_m=0.05), resolve_config("smoke"), copy, seed=0, backend="mujoco",
+              resume=True, print_fn=lambda _: None)
+    assert {p: p.stat().st_mtime_ns for p in copy.rglob("*")} == before
 
 
 def test_checkpoint_holds_the_whole_training_state(smoke_run):

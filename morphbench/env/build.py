@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import morphbench._quiet_mjx  # noqa: F401, I001  (first: silences mjx's Warp notice before brax or mjx load it)
 from brax.envs.wrappers.training import VmapWrapper
 
 from morphbench.env.config import TaskConfig, apply_overrides, check_task

@@ -23,6 +23,7 @@ import os
 import threading
 from typing import Protocol
 
+import morphbench._quiet_mjx  # noqa: F401, I001  (first: silences mjx's Warp notice before brax or mjx load it)
 import jax
 import jax.numpy as jnp
 import mujoco

@@ -15,6 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from morphbench import robot_names as names
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import evaluation_commands, evaluation_env, run_task
 from morphbench.files import write_atomically
@@ -30,7 +31,7 @@ def render_frames(run_dir: str | Path, kind: str, duration_s: float = 10.0, seed
 
     record = read_run_config(run_dir)
     policy = load_policy(run_dir, which)
-    env, reset, step, _ = evaluation_env(float(record["stroke_m"]), f"eval:{kind}", seed, run_task(record))
+    env, reset, step, _ = evaluation_env(rundir.morphology(record), f"eval:{kind}", seed, run_task(record))
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     model = env.physics._model

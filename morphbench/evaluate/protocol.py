@@ -30,6 +30,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import write_atomically
+from morphbench.morphology import Morphology
 from morphbench.terrain.generators import EVALUATION_KINDS
 from morphbench.train.policy import load_policy, read_run_config
 
@@ -59,12 +60,14 @@ def run_task(record: dict) -> tuple[tuple[str, object], ...]:
 
 
 @functools.lru_cache(maxsize=16)
-def evaluation_env(stroke_m: float, terrain: str, seed: int, task: tuple[tuple[str, object], ...],
+def evaluation_env(body: Morphology | float, terrain: str, seed: int, task: tuple[tuple[str, object], ...],
                    spawn_at_centre: bool = True):
-    """The env of a run's task (`run_task`) on `terrain` ('eval:KIND' or a training terrain) and
-    its compiled functions (cached: compiling takes seconds)."""
-    env = make_env(stroke_m, terrain, "mujoco", seed=seed, **{**dict(task), "spawn_at_centre": spawn_at_centre,
-                                                               "terrain_seed": seed})
+    """The env of a run's body (`rundir.morphology`, or a stroke of plain Spot) and task (`run_task`)
+    on `terrain` ('eval:KIND' or a training terrain), and its compiled functions (cached: compiling
+    takes seconds)."""
+    morphology = body if isinstance(body, Morphology) else Morphology(body)
+    env = make_env(morphology.stroke_m, terrain, "mujoco", seed=seed, morphology=morphology,
+                   **{**dict(task), "spawn_at_centre": spawn_at_centre, "terrain_seed": seed})
     return env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)), jax.jit(jax.vmap(env.base_height_m))
 
 
@@ -89,10 +92,10 @@ def yaw_frame_velocities(qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray
     return vx, vy, wz, yaw
 
 
-def rollout(policy: Callable, stroke_m: float, kind: str, runs: int, duration_s: float, seed: int,
+def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, duration_s: float, seed: int,
             task: tuple[tuple[str, object], ...]) -> dict:
-    """Run the protocol on one terrain with the run's task (`run_task`); per-step arrays [T, runs, ...]."""
-    env, reset, step, base_height = evaluation_env(stroke_m, f"eval:{kind}", seed, task)
+    """Run the protocol on one terrain with the run's body and task (`run_task`); per-step arrays [T, runs, ...]."""
+    env, reset, step, base_height = evaluation_env(body, f"eval:{kind}", seed, task)
     commands = evaluation_commands(seed, runs, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
@@ -160,11 +163,12 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     checked = Protocol(",".join(terrains), runs, duration_s, seed, which).checked()
     runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
     policy = load_policy(run_dir, which)
-    stroke_m = float(record["stroke_m"])
+    morphology = rundir.morphology(record)
     task = run_task(record)
     cot_rows, tracking = [], []
     for number, kind in enumerate(terrains, 1):
-        rows, frame = tables(rollout(policy, stroke_m, kind, runs, duration_s, seed, task), kind, seed, stroke_m)
+        rows, frame = tables(rollout(policy, morphology, kind, runs, duration_s, seed, task), kind, seed,
+                             morphology.stroke_m)
         cot_rows += rows
         tracking.append(frame)
         fell = sum(r["fell"] for r in rows)

@@ -23,6 +23,7 @@ import numpy as np
 from morphbench import rundir
 from morphbench.evaluate.protocol import evaluation_env, run_task, yaw_frame_velocities
 from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED
+from morphbench.morphology import Morphology
 from morphbench.train.policy import load_policy, read_run_config
 
 
@@ -118,17 +119,18 @@ def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = WAL
                    duration_s: float = DURATION_S, seed: int = WALK_SEED, commands: tuple[WalkCommand, ...] = WALK_COMMANDS) -> dict:
     """Run every command on the run's policy; returns {stroke_m, results, met, misses}."""
     record = read_run_config(run_dir)
-    stroke_m = float(record["stroke_m"])
-    env, reset, step, _ = evaluation_env(stroke_m, "flat", 0, run_task(record), spawn_at_centre=False)
+    morphology = rundir.morphology(record)
+    env, reset, step, _ = evaluation_env(morphology, "flat", 0, run_task(record), spawn_at_centre=False)
     policy = load_policy(run_dir, which)
     results = [walk_one(policy, env, reset, step, command, robots, duration_s, seed) for command in commands]
     met, misses = verdict(results)
-    return {"stroke_m": stroke_m, "checkpoint": which, "duration_s": duration_s, "results": results,
+    return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which, "duration_s": duration_s, "results": results,
             "met": met, "misses": misses}
 
 
 def format_results(summary: dict) -> str:
-    lines = [f"stroke {summary['stroke_m']:g} m, {summary['checkpoint']} checkpoint, {summary['duration_s']:g} s per command"]
+    body = Morphology(**summary["morphology"]).describe() if "morphology" in summary else f"stroke {summary['stroke_m']:g} m"
+    lines = [f"{body}, {summary['checkpoint']} checkpoint, {summary['duration_s']:g} s per command"]
     for r in summary["results"]:
         lines.append(
             f"  {r['command']:<8} {r['mean_along']:6.2f} {r['unit']} of {r['target']:.1f} ({r['fraction']:5.0%}, "

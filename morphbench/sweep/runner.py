@@ -1,8 +1,8 @@
-"""`morphbench sweep`: every (stroke, seed) of a sweep trained and evaluated, resumably.
+"""`morphbench sweep`: every (body, seed) of a sweep trained and evaluated, resumably.
 
     DIR/sweep.toml            what was asked, every default spelled out; a different sweep is refused
     DIR/status.csv            one row per run: state, progress, wall time, error (rewritten as runs change)
-    DIR/runs/<stroke>-s<seed>/  one run directory each (see `morphbench.sweep.worker`)
+    DIR/runs/<body>-s<seed>/    one run directory each (`spec.run_name`: 0.15-s0, 0.15-foot0.05-s0) (see `morphbench.sweep.worker`)
 
 Rerunning the same command skips finished runs (DONE), resumes interrupted ones from their last
 checkpoint and retries failed ones. Every file is written atomically, so a kill at any moment
@@ -24,6 +24,7 @@ from typing import Callable
 from morphbench.errors import MorphbenchError
 from morphbench.files import (existing_output_folder, lock_exclusively, open_no_follow, write_atomically,
                               write_text_atomically)
+from morphbench.morphology import Morphology
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.spec import SweepSpec, run_name
 from morphbench.sweep.worker import FAILED, RUN_FILE, done_record, read_marker
@@ -39,14 +40,18 @@ so a "running" row much older than this belongs to a sweep that was killed."""
 @dataclasses.dataclass(frozen=True)
 class Run:
     name: str
-    stroke_m: float
+    morphology: Morphology
     seed: int
     directory: Path
 
+    @property
+    def stroke_m(self) -> float:
+        return self.morphology.stroke_m
+
 
 def runs_of(spec: SweepSpec, out_dir: Path) -> list[Run]:
-    return [Run(run_name(stroke, seed), stroke, seed, out_dir / RUNS_DIR / run_name(stroke, seed))
-            for stroke, seed in spec.runs()]
+    return [Run(run_name(body, seed), body, seed, out_dir / RUNS_DIR / run_name(body, seed))
+            for body, seed in spec.runs()]
 
 
 def lock_sweep(out_dir: Path):
@@ -89,7 +94,7 @@ def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
     runs = runs_of(spec, out_dir)
     for run in runs:
         run.directory.mkdir(parents=True, exist_ok=True)
-        record = {"name": run.name, "stroke_m": run.stroke_m, "seed": run.seed, "preset": spec.preset,
+        record = {"name": run.name, "stroke_m": run.stroke_m, "morphology": run.morphology.record(), "seed": run.seed, "preset": spec.preset,
                   "settings": [list(kv) for kv in spec.settings], "backend": spec.backend,
                   "recipe_hash": recipe_hash(config), "iterations": config.iterations,
                   "evaluation": dataclasses.asdict(spec.evaluation)}
@@ -173,7 +178,7 @@ class Progress:
     def on_start(self, run: Run) -> None:
         self.running.add(run.name)
         self.write()
-        self.print_fn(f"starting {run.name} (stroke {run.stroke_m:g} m, seed {run.seed})")
+        self.print_fn(f"starting {run.name} ({run.morphology.describe()}, seed {run.seed})")
 
     def on_finish(self, run: Run) -> None:
         self.running.discard(run.name)
@@ -213,7 +218,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
         iterations = spec.train_config().iterations
         rows = [run_status(run, iterations) for run in runs]
         todo = [run for run, row in zip(runs, rows) if row["state"] != "done"]
-        print_fn(f"sweep {out_dir}: {len(runs)} runs ({len(spec.strokes_m)} strokes × {len(spec.seeds)} seeds), "
+        bodies = len(spec.bodies())
+        print_fn(f"sweep {out_dir}: {len(runs)} runs ({bodies} {'bodies' if bodies > 1 else 'body'} × "
+                 f"{len(spec.seeds)} seed{'s' if len(spec.seeds) > 1 else ''}), "
                  f"{len(runs) - len(todo)} already done, {len(todo)} to run, executor {executor}")
         for run, row in zip(runs, rows):
             if row["state"] == "done":

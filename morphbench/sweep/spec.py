@@ -1,8 +1,10 @@
-"""What a sweep asks for: strokes × seeds, one training recipe, one evaluation protocol.
+"""What a sweep asks for: bodies × seeds, one training recipe, one evaluation protocol.
 
 A sweep is written down as TOML (`sweeps/*.toml`, and `DIR/sweep.toml` once it has started):
 
     strokes_m = [0.0, 0.15]
+    foot_radii_m = [0.036]      # the other co-design axes (`morphology.AXES`); plain Spot's value
+    actuator_masses_kg = [0.5]  # when left out. A sweep varies the stroke or one other axis.
     seeds = [0, 1, 2]
     preset = "quick"            # the training recipe; [train.set] changes it for every run
     backend = "auto"
@@ -27,7 +29,7 @@ from typing import Any
 
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.settings import Protocol
-from morphbench.morphology import Morphology
+from morphbench.morphology import AXES, PLAIN_SPOT, Axis, Morphology
 
 
 EvaluationSpec = Protocol
@@ -38,6 +40,8 @@ EvaluationSpec = Protocol
 class SweepSpec:
     strokes_m: tuple[float, ...]
     seeds: tuple[int, ...] = (0,)
+    foot_radii_m: tuple[float, ...] = (PLAIN_SPOT.foot_radius_m,)
+    actuator_masses_kg: tuple[float, ...] = (PLAIN_SPOT.actuator_mass_kg,)
     preset: str = "quick"
     settings: tuple[tuple[str, Any], ...] = ()
     """`--set` changes to the preset, applied to every run."""
@@ -49,17 +53,40 @@ class SweepSpec:
         object.__setattr__(self, "settings", tuple(sorted(self.settings)))
         if not self.strokes_m or not self.seeds:
             raise MorphbenchError("A sweep needs at least one stroke and one seed.")
-        for stroke in self.strokes_m:
-            Morphology(stroke)  # range check with the model's own message
-        if len(set(run_name(s, 0) for s in self.strokes_m)) != len(self.strokes_m):
-            raise MorphbenchError("The sweep lists the same stroke twice (strokes are named to the millimetre).")
+        for axis in AXES.values():
+            values = self.values(axis)
+            if not values:
+                raise MorphbenchError(f"The sweep's {axis.sweep_key} is empty.")
+            for value in values:
+                Morphology(**{axis.field: value})  # range check with the model's own message
+            if len({_name_part(axis, v) for v in values}) != len(values):
+                raise MorphbenchError(f"The sweep lists the same {axis.words} twice ({axis.sweep_key}; run names "
+                                      f"give a stroke to the millimetre, the others to a tenth of a millimetre or gram).")
+        varied = [axis.sweep_key for axis in AXES.values() if len(self.values(axis)) > 1]
+        if len(varied) > 1:
+            raise MorphbenchError(f"A sweep varies one body parameter (besides seeds), this one varies "
+                                  f"{' and '.join(varied)}: run one sweep per parameter.")
+        if len(self.actuator_masses_kg) > 1 and self.strokes_m == (0.0,):
+            raise MorphbenchError("The actuator mass counts only with a prismatic joint: give a stroke above 0.")
         if len(set(self.seeds)) != len(self.seeds) or any(s < 0 for s in self.seeds):
             raise MorphbenchError("Seeds must be distinct whole numbers, 0 or more.")
 
-    def runs(self) -> list[tuple[float, int]]:
-        """(stroke, seed) pairs, seed-major: every stroke of seed 0 finishes before seed 1 starts,
+    def values(self, axis: Axis) -> tuple[float, ...]:
+        return getattr(self, axis.sweep_key)
+
+    @property
+    def axis(self) -> Axis:
+        """The body parameter this sweep compares along: the one it varies, else the stroke."""
+        return next((a for a in AXES.values() if len(self.values(a)) > 1), AXES["stroke_m"])
+
+    def bodies(self) -> list[Morphology]:
+        return [Morphology(stroke, foot, mass) for stroke in self.strokes_m for foot in self.foot_radii_m
+                for mass in self.actuator_masses_kg]
+
+    def runs(self) -> list[tuple[Morphology, int]]:
+        """(body, seed) pairs, seed-major: every body of seed 0 finishes before seed 1 starts,
         so an interrupted sweep already holds a complete comparison."""
-        return [(stroke, seed) for seed in self.seeds for stroke in self.strokes_m]
+        return [(body, seed) for seed in self.seeds for body in self.bodies()]
 
     def train_config(self):
         from morphbench.train.config import resolve_config
@@ -67,9 +94,19 @@ class SweepSpec:
         return resolve_config(self.preset, dict(self.settings))
 
 
-def run_name(stroke_m: float, seed: int) -> str:
-    """`runs/<stroke>-s<seed>`, e.g. 0.15-s0; the stroke to the millimetre."""
-    return f"{stroke_m:.3f}".rstrip("0").rstrip(".") + f"-s{seed}"  # 0.0 → "0.000" → "0"
+def run_name(body: Morphology | float, seed: int) -> str:
+    """`runs/<stroke>-s<seed>`, e.g. 0.15-s0, the stroke to the millimetre; any other parameter away
+    from plain Spot's comes after it: 0.15-foot0.05-s0."""
+    body = body if isinstance(body, Morphology) else Morphology(body)
+    parts = [_name_part(axis, getattr(body, axis.field)) for axis in AXES.values()
+             if axis.field == "stroke_m" or getattr(body, axis.field) != getattr(PLAIN_SPOT, axis.field)]
+    return "-".join(parts) + f"-s{seed}"
+
+
+def _name_part(axis: Axis, value: float) -> str:
+    if axis.field == "stroke_m":
+        return f"{value:.3f}".rstrip("0").rstrip(".")  # 0.0 → "0.000" → "0"
+    return axis.short + f"{value:.4f}".rstrip("0").rstrip(".")
 
 
 def parse_list(text: str, what: str, kind: type) -> tuple:
@@ -97,7 +134,7 @@ def _typed(table: dict, key: str, kind: type, default: Any, where: str) -> Any:
 
 
 def from_dict(data: dict, where: str) -> SweepSpec:
-    known = {"strokes_m", "seeds", "preset", "backend", "train", "evaluation"}
+    known = {*(axis.sweep_key for axis in AXES.values()), "seeds", "preset", "backend", "train", "evaluation"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise MorphbenchError(f"{where}: unknown key {', '.join(unknown)}; known: {', '.join(sorted(known))}.")
@@ -105,8 +142,11 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         raise MorphbenchError(f"{where}: 'strokes_m' is required.")
     strokes = data["strokes_m"]
     seeds = data.get("seeds", [0])
-    if not isinstance(strokes, list) or not all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in strokes):
-        raise MorphbenchError(f"{where}: 'strokes_m' must be a list of numbers in metres.")
+    for axis in AXES.values():
+        values = data.get(axis.sweep_key, [])
+        if not isinstance(values, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                   for v in values):
+            raise MorphbenchError(f"{where}: '{axis.sweep_key}' must be a list of numbers in {axis.unit}.")
     if not isinstance(seeds, list) or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
         raise MorphbenchError(f"{where}: 'seeds' must be a list of whole numbers.")
     train = data.get("train", {})
@@ -126,8 +166,12 @@ def from_dict(data: dict, where: str) -> SweepSpec:
     )
     from morphbench import validate
 
+    others = {axis.sweep_key: tuple(validate.number(v, f"{where}: each of {axis.sweep_key}")
+                                    for v in data[axis.sweep_key])
+              for axis in AXES.values() if axis.field != "stroke_m" and axis.sweep_key in data}
     return SweepSpec(
         strokes_m=tuple(validate.number(s, f"{where}: each of strokes_m") for s in strokes),
+        **others,
         seeds=tuple(validate.seed(s, f"{where}: each of seeds") for s in seeds),
         preset=_typed(data, "preset", str, "quick", where),
         settings=tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in _flat(settings).items())),
@@ -187,7 +231,8 @@ def _toml_value(value: Any) -> str:
 def to_toml(spec: SweepSpec, header: str = "") -> str:
     """The spec with every default spelled out, so DIR/sweep.toml says exactly what ran."""
     lines = [f"# {line}" for line in header.splitlines()]
-    lines += [f"strokes_m = {_toml_value(list(spec.strokes_m))}", f"seeds = {_toml_value(list(spec.seeds))}",
+    lines += [f"{axis.sweep_key} = {_toml_value(list(spec.values(axis)))}" for axis in AXES.values()]
+    lines += [f"seeds = {_toml_value(list(spec.seeds))}",
               f"preset = {_toml_value(spec.preset)}", f"backend = {_toml_value(spec.backend)}", "", "[train.set]"]
     lines += [f"{json.dumps(key)} = {_toml_value(value)}" for key, value in spec.settings]
     lines += ["", "[evaluation]"]

@@ -1,6 +1,6 @@
 """One run of a sweep, start to finish: train (resuming), evaluate, then write DONE.
 
-    RUN_DIR/run.json    what this run is (stroke, seed, recipe, protocol), written by the sweep
+    RUN_DIR/run.json    what this run is (body, seed, recipe, protocol), written by the sweep
     RUN_DIR/DONE        written last, atomically: the run is complete and will not be redone
     RUN_DIR/FAILED      the error of the last attempt (removed when the run is tried again)
     RUN_DIR/log.txt     everything the run printed
@@ -81,6 +81,7 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         (run_dir / DONE).unlink(missing_ok=True)  # a damaged one: this attempt writes it anew
         run = json.loads((run_dir / RUN_FILE).read_text())
         from morphbench.evaluate.protocol import evaluate
+        from morphbench.morphology import Morphology
         from morphbench.terrain.generators import parse_terrains
         from morphbench.train.config import recipe_hash, resolve_config
         from morphbench.train.runner import train
@@ -90,7 +91,7 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
             raise MorphbenchError(
                 f"The recipe of preset {run['preset']!r} is now {recipe_hash(config)}, but this sweep started "
                 f"with {run['recipe_hash']} (morphbench changed?); start a new sweep directory.")
-        train(run["stroke_m"], config, run_dir, seed=run["seed"], backend=run["backend"], resume=True,
+        train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"], resume=True,
               print_fn=say)
         protocol = run["evaluation"]
         evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],

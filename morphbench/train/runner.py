@@ -30,10 +30,11 @@ FIRST_COLUMNS = ("iteration", "env_steps", "wall_s", "episode_reward", "episode_
                  "tracking_ang_vel", "terrain_level", "env_steps_per_s")
 
 
-def config_record(stroke_m: float, config: TrainConfig, seed: int, backend: str, env) -> dict[str, Any]:
+def config_record(morphology: Morphology, config: TrainConfig, seed: int, backend: str, env) -> dict[str, Any]:
     return {
         "schema_version": rundir.SCHEMA_VERSION,
-        "stroke_m": stroke_m,
+        "stroke_m": morphology.stroke_m,
+        "morphology": morphology.record(),
         "seed": seed,
         "preset": config.preset,
         "train": dataclasses.asdict(config),
@@ -135,7 +136,7 @@ def _format_duration(seconds: float) -> str:
 
 
 def train(
-    stroke_m: float,
+    body: Morphology | float,
     config: TrainConfig,
     run_dir: str | Path,
     seed: int = 0,
@@ -143,20 +144,22 @@ def train(
     resume: bool = False,
     print_fn: Callable[[str], None] = functools.partial(print, flush=True),
 ) -> Path:
-    """Train one morphology; returns the run directory. Resumes from checkpoints/latest.npz."""
+    """Train one morphology (a Morphology, or a stroke of plain Spot's other parameters); returns the
+    run directory. Resumes from checkpoints/latest.npz."""
     run_dir = Path(run_dir)
     checkpoints = run_dir / rundir.CHECKPOINTS
     if (checkpoints / LATEST).exists() and not resume:
         raise MorphbenchError(f"{str(run_dir)!r} already holds a run; pass --resume to continue it.")
-    morphology = Morphology(stroke_m)
-    env = make_env(stroke_m, config.terrain, backend, seed, morphology=morphology, **dict(config.task_overrides))
-    record = config_record(stroke_m, config, seed, env.backend, env)
+    morphology = body if isinstance(body, Morphology) else Morphology(body)
+    env = make_env(morphology.stroke_m, config.terrain, backend, seed, morphology=morphology,
+                   **dict(config.task_overrides))
+    record = config_record(morphology, config, seed, env.backend, env)
     config_path = rundir.config_path(run_dir)
     if resume and config_path.exists():
         previous = read_run_config(run_dir)
-        if (previous["recipe_hash"], previous["stroke_m"], previous["seed"]) != (
-            record["recipe_hash"], stroke_m, seed):
-            raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, stroke or seed.")
+        if (previous["recipe_hash"], Morphology.from_record(previous), previous["seed"]) != (
+                record["recipe_hash"], morphology, seed):
+            raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body or seed.")
     learner = Learner(wrap_for_training(env), config.ppo)
     state = learner.init(seed)
     resuming = resume and (checkpoints / LATEST).exists()
@@ -173,7 +176,7 @@ def train(
         print_fn(f"resuming from iteration {start_iteration} ({int(state.env_steps):,} env steps)")
     elif resume:
         print_fn("nothing to resume: starting a new run")
-    print_fn(f"training stroke {stroke_m:g} m, preset {config.preset}, recipe {record['recipe_hash']}, "
+    print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
              f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
              f"env steps")
     print_fn(json.dumps(record["train"], default=str))
