@@ -35,15 +35,16 @@ def stroke_label(stroke_m: float) -> str:
 def stroke_colours(strokes) -> dict[float, tuple]:
     """Plain Spot in black; one other stroke in red, several from short (purple) to long (yellow)."""
     strokes = sorted(set(float(s) for s in strokes))
-    others = [s for s in strokes if s > 0]
-    cmap = plt.get_cmap("viridis")
-    colours = {0.0: (0.0, 0.0, 0.0, 1.0)}
-    if len(others) == 1:
-        colours[others[0]] = (0.80, 0.10, 0.10, 1.0)  # the paper's red prismatic link
-    else:
-        for i, stroke in enumerate(others):
-            colours[stroke] = cmap(0.1 + 0.8 * i / (len(others) - 1))
+    colours = {0.0: (0.0, 0.0, 0.0, 1.0), **_spread_colours([s for s in strokes if s > 0])}
     return {s: colours[s] for s in strokes}
+
+
+def _spread_colours(values: list[float]) -> dict[float, tuple]:
+    """One value in the paper's red (its prismatic link); several from purple (small) to yellow (large)."""
+    if len(values) == 1:
+        return {values[0]: (0.80, 0.10, 0.10, 1.0)}
+    cmap = plt.get_cmap("viridis")
+    return {v: cmap(0.1 + 0.8 * i / (len(values) - 1)) for i, v in enumerate(values)}
 
 
 def axis_label(by: str) -> str:
@@ -64,11 +65,7 @@ def body_colours(by: str, values) -> dict[float, tuple]:
     """Stroke colours for strokes; for another axis one red value, or several from small to large."""
     if by == "stroke_m":
         return stroke_colours(values)
-    values = sorted(set(float(v) for v in values))
-    cmap = plt.get_cmap("viridis")
-    if len(values) == 1:
-        return {values[0]: (0.80, 0.10, 0.10, 1.0)}
-    return {v: cmap(0.1 + 0.8 * i / (len(values) - 1)) for i, v in enumerate(values)}
+    return _spread_colours(sorted(set(float(v) for v in values)))
 
 
 def baseline_value(by: str, values) -> float:

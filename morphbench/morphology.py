@@ -41,18 +41,18 @@ class Morphology:
         """A file-name-safe label, e.g. `spot_stroke_150mm`; a parameter away from its default is
         added, e.g. `spot_stroke_150mm_foot_50mm`."""
         extra = "".join(f"_{axis.short}_{getattr(self, axis.field) * axis.file_scale:g}{axis.file_unit}"
-                        for axis in AXES.values() if axis.field != "stroke_m" and self._differs(axis.field))
+                        for axis in self.other_changes())
         return f"spot_stroke_{self.stroke_m * 1000:g}mm{extra}"
 
-    def _differs(self, field: str) -> bool:
-        return getattr(self, field) != getattr(PLAIN_SPOT, field)
+    def other_changes(self) -> list["Axis"]:
+        """The axes besides the stroke on which this body differs from plain Spot."""
+        return [axis for axis in AXES.values()
+                if axis.field != "stroke_m" and getattr(self, axis.field) != getattr(PLAIN_SPOT, axis.field)]
 
     def describe(self) -> str:
         """'stroke 0.15 m', with any other parameter that differs from plain Spot's: '…, foot radius 0.05 m'."""
-        parts = [f"stroke {self.stroke_m:g} m"]
-        parts += [f"{axis.words} {getattr(self, axis.field):g} {axis.unit}" for axis in AXES.values()
-                  if axis.field != "stroke_m" and self._differs(axis.field)]
-        return ", ".join(parts)
+        return ", ".join([AXES["stroke_m"].value_label(self.stroke_m)]
+                         + [axis.value_label(getattr(self, axis.field)) for axis in self.other_changes()])
 
     def record(self) -> dict[str, float]:
         """What a run record keeps of its body."""

@@ -273,7 +273,7 @@ def _table_html(frame: pd.DataFrame, index: bool = False) -> str:
 def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str, str], hashes: list[str]) -> str:
     from morphbench.analysis.cot import cot_table, wide_table
 
-    spec = results.spec
+    spec, by = results.spec, _by(results)
     title = f"morphbench report: {results.directory.resolve().name}"
     parts = [f"<h1>{html.escape(title)}</h1>",
              f"<p>Generated {datetime.datetime.now().isoformat(timespec='seconds')} from "
@@ -290,20 +290,20 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
                      "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")
     if not results.tracking.empty:
-        parts.append(_speed_check(results.tracking, _by(results)))
+        parts.append(_speed_check(results.tracking, by))
     if not results.cot.empty:
-        parts.append(_fall_check(results.cot, _by(results)))
+        parts.append(_fall_check(results.cot, by))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
     if not results.cot.empty:
-        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot, by=_by(results)), _by(results)),
-                                                                   index=True)
+        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot, by=by), by),
+                                                                          index=True)
                      + "<p>Mean ± half-width of the 95% Student-t interval over every training seed and evaluation "
                        "run that stood; fallen runs are counted, not averaged. Files: "
                        '<a href="table2_cot.csv">CSV</a>, <a href="table2_cot.md">Markdown</a>, '
                        '<a href="table2_cot.tex">LaTeX</a>.</p>')
     paired_path = results.directory / REPORT_DIR / "paired_cot.csv"
     if "paired_cot" in made:
-        if _by(results) == "stroke_m":
+        if by == "stroke_m":
             heading, text = "plain Spot", "CoT(stroke) − CoT(0) on the same training seed, commands and run; " \
                                           "negative favours the prismatic joint."
         else:
@@ -361,6 +361,7 @@ def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
     speeds = speed_summary(tracking, per_seed=True, by=by)
     lines = "; ".join(f"{policy(r)}: {r.measured_speed_mps:.2f} m/s of {r.commanded_speed_mps:.2f} m/s commanded"
                       for r in speeds.itertuples())
+    by_terrain = speed_summary(tracking, per_terrain=True, per_seed=True, by=by)
     parts = []
     if (speeds["ratio"] < BARELY_MOVING_RATIO).any():
         parts.append(f'<div class="warn"><b>Some policies barely move</b> (under {BARELY_MOVING_RATIO:.0%} of the '
@@ -368,16 +369,16 @@ def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
                      f"not of a gait; do not read the comparison as one of walking bodies.</div>")
     else:
         parts.append(f"<p>Mean planar speed during evaluation, per policy: {html.escape(lines)}.</p>")
-        by_terrain = speed_summary(tracking, per_terrain=True, per_seed=True, by=by)
         slow = by_terrain[by_terrain["ratio"] < BARELY_MOVING_RATIO]
         if not slow.empty:
-            where = "; ".join(f"{terrain_label(terrain)}: " + ", ".join(f"{policy(r)} at {r.ratio:.0%}" for r in part.itertuples())
+            where = "; ".join(f"{terrain_label(terrain)}: " + ", ".join(f"{policy(r)} at {r.ratio:.0%}"
+                                                                         for r in part.itertuples())
                               for terrain, part in slow.groupby("terrain", sort=False))
             parts.append(f'<div class="warn"><b>On some terrains the policies barely move</b> (under '
                          f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is "
                          f"the cost of standing or stumbling, not of a gait; read the comparison only where every "
                          f"body walks.</div>")
-    return "".join(parts) + _speed_table(tracking, by)
+    return "".join(parts) + _speed_table(by_terrain, by)
 
 
 FALL_WARNING_FRACTION = 0.5
@@ -409,17 +410,17 @@ def _policy_body(by: str, value: float) -> str:
     return f"{value:g} m" if by == "stroke_m" else body_label(by, value)
 
 
-def _speed_table(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
-    """Measured over commanded planar speed, one row per terrain, one column per policy."""
+def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m") -> str:
+    """Measured over commanded planar speed (`speed_summary` per terrain and seed), one row per
+    terrain, one column per policy."""
     from morphbench.analysis.style import ordered_terrains, terrain_label
-    from morphbench.analysis.tracking import speed_summary
 
-    speeds = speed_summary(tracking, per_terrain=True, per_seed=True, by=by)
     table = speeds.pivot_table(index="terrain", columns=[by, "seed"], values="ratio")
     table = table.reindex(ordered_terrains(table.index))
     table.index = [terrain_label(t) for t in table.index]
     table.columns = [f"{_policy_body(by, value)}, seed {seed}" for value, seed in table.columns]
-    return ("<h2>Speed: measured over commanded</h2>" + table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}").to_html(border=0, classes="data")
+    cells = table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}")
+    return ("<h2>Speed: measured over commanded</h2>" + cells.to_html(border=0, classes="data")
             + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step; under 25% the "
               "policy is standing, 70% or more it walks.</p>")
 

@@ -124,12 +124,12 @@ def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = WAL
     policy = load_policy(run_dir, which)
     results = [walk_one(policy, env, reset, step, command, robots, duration_s, seed) for command in commands]
     met, misses = verdict(results)
-    return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which, "duration_s": duration_s, "results": results,
-            "met": met, "misses": misses}
+    return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which,
+            "duration_s": duration_s, "results": results, "met": met, "misses": misses}
 
 
 def format_results(summary: dict) -> str:
-    body = Morphology(**summary["morphology"]).describe() if "morphology" in summary else f"stroke {summary['stroke_m']:g} m"
+    body = Morphology.from_record(summary).describe()  # a walk.json before bodies had more than a stroke: plain Spot's
     lines = [f"{body}, {summary['checkpoint']} checkpoint, {summary['duration_s']:g} s per command"]
     for r in summary["results"]:
         lines.append(

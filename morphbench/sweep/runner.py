@@ -2,7 +2,8 @@
 
     DIR/sweep.toml            what was asked, every default spelled out; a different sweep is refused
     DIR/status.csv            one row per run: state, progress, wall time, error (rewritten as runs change)
-    DIR/runs/<body>-s<seed>/    one run directory each (`spec.run_name`: 0.15-s0, 0.15-foot0.05-s0) (see `morphbench.sweep.worker`)
+    DIR/runs/<body>-s<seed>/    one run directory each (`spec.run_name`: 0.15-s0, 0.15-foot0.05-s0;
+                                see `morphbench.sweep.worker`)
 
 Rerunning the same command skips finished runs (DONE), resumes interrupted ones from their last
 checkpoint and retries failed ones. Every file is written atomically, so a kill at any moment
@@ -94,7 +95,8 @@ def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
     runs = runs_of(spec, out_dir)
     for run in runs:
         run.directory.mkdir(parents=True, exist_ok=True)
-        record = {"name": run.name, "stroke_m": run.stroke_m, "morphology": run.morphology.record(), "seed": run.seed, "preset": spec.preset,
+        record = {"name": run.name, "stroke_m": run.stroke_m, "morphology": run.morphology.record(), "seed": run.seed,
+                  "preset": spec.preset,
                   "settings": [list(kv) for kv in spec.settings], "backend": spec.backend,
                   "recipe_hash": recipe_hash(config), "iterations": config.iterations,
                   "evaluation": dataclasses.asdict(spec.evaluation)}

@@ -98,8 +98,7 @@ def run_name(body: Morphology | float, seed: int) -> str:
     """`runs/<stroke>-s<seed>`, e.g. 0.15-s0, the stroke to the millimetre; any other parameter away
     from plain Spot's comes after it: 0.15-foot0.05-s0."""
     body = body if isinstance(body, Morphology) else Morphology(body)
-    parts = [_name_part(axis, getattr(body, axis.field)) for axis in AXES.values()
-             if axis.field == "stroke_m" or getattr(body, axis.field) != getattr(PLAIN_SPOT, axis.field)]
+    parts = [_name_part(axis, getattr(body, axis.field)) for axis in [AXES["stroke_m"], *body.other_changes()]]
     return "-".join(parts) + f"-s{seed}"
 
 
