@@ -67,7 +67,9 @@ def killed_sweep(tmp_path_factory):
         runs_dir = out / "runs"
         done = sorted(p.parent.name for p in runs_dir.glob("*/DONE")) if runs_dir.exists() else []
         files = {name: _tree_state(runs_dir / name) for name in done}
-        delay_s = float(rng.uniform(6.0, 40.0))
+        # Shorter than the least work an attempt can have left (start-up, compile, then the rest), so
+        # each kill lands even on a quiet, fast machine; 6–40 s let the last two miss there.
+        delay_s = float(rng.uniform(6.0, 22.0))
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
                                    start_new_session=True)
         try:
