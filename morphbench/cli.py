@@ -123,7 +123,8 @@ def _command_train(args: argparse.Namespace) -> None:
     rundir.check_output_folder(out)
     from morphbench.train.runner import train
 
-    train(morphology, config, out, seed=seed, backend=args.backend, resume=args.resume)
+    init_from = None if args.init_from is None else _checked_run_dir(args.init_from, "best")
+    train(morphology, config, out, seed=seed, backend=args.backend, resume=args.resume, init_from=init_from)
     print(f"done: {out}")
 
 
@@ -306,6 +307,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
     train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
     train.add_argument("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz")
+    train.add_argument("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
+                       "statistics (same body and networks), e.g. slopes after flat ground")
     train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="change a setting: iterations=20, ppo.num_envs=256, task.noise.enabled=false (repeatable)")
     train.set_defaults(handler=_command_train)

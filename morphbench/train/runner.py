@@ -52,6 +52,31 @@ def config_record(morphology: Morphology, config: TrainConfig, seed: int, backen
     }
 
 
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, (list, tuple)) else value
+
+
+def _warm_start(init_from: str | Path, morphology: Morphology, record: dict[str, Any]):
+    """init_from's best checkpoint and what config.json keeps of it; refuses another body or network."""
+    from morphbench.train.policy import load_training_state
+
+    source = read_run_config(init_from)
+    if Morphology.from_record(source) != morphology:
+        raise MorphbenchError(f"--init-from {str(init_from)!r} trained {Morphology.from_record(source).describe()}, "
+                              f"not {morphology.describe()}: a warm start keeps the body.")
+    for key in ("observation_size", "action_size"):
+        if source[key] != record[key]:
+            raise MorphbenchError(f"--init-from {str(init_from)!r} has {key} {source[key]}, this run {record[key]}.")
+    for key in ("policy_hidden_layers", "value_hidden_layers", "activation", "normalize_observations"):
+        theirs, ours = _plain(source["train"]["ppo"][key]), _plain(record["train"]["ppo"][key])
+        if theirs != ours:
+            raise MorphbenchError(f"--init-from {str(init_from)!r} has ppo.{key} {theirs}, this run {ours}: "
+                                  f"the networks must match.")
+    state, _ = load_training_state(init_from, "best")
+    return state, {"run": str(Path(init_from).resolve()), "checkpoint": "best", "preset": source["preset"],
+                   "recipe_hash": source["recipe_hash"], "env_steps": int(state.env_steps)}
+
+
 def _read_rows(path: Path) -> list[dict[str, str]]:
     try:
         with open_no_follow(path, "r") as handle:
@@ -142,10 +167,13 @@ def train(
     seed: int = 0,
     backend: str = "auto",
     resume: bool = False,
+    init_from: str | Path | None = None,
     print_fn: Callable[[str], None] = functools.partial(print, flush=True),
 ) -> Path:
     """Train one morphology (a Morphology, or a stroke of plain Spot's other parameters); returns the
-    run directory. Resumes from checkpoints/latest.npz."""
+    run directory. Resumes from checkpoints/latest.npz. `init_from`: another run whose best
+    checkpoint's weights and observation statistics start this one (fine-tuning, e.g. on slopes
+    after flat ground); the optimiser and the step count start afresh."""
     run_dir = Path(run_dir)
     checkpoints = run_dir / rundir.CHECKPOINTS
     if (checkpoints / LATEST).exists() and not resume:
@@ -154,17 +182,22 @@ def train(
     env = make_env(morphology.stroke_m, config.terrain, backend, seed, morphology=morphology,
                    **dict(config.task_overrides))
     record = config_record(morphology, config, seed, env.backend, env)
+    if init_from is not None:
+        warm_state, record["init_from"] = _warm_start(init_from, morphology, record)
     config_path = rundir.config_path(run_dir)
     if resume and config_path.exists():
         previous = read_run_config(run_dir)
         if (previous["recipe_hash"], Morphology.from_record(previous), previous["seed"]) != (
-                record["recipe_hash"], morphology, seed):
-            raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body or seed.")
+                record["recipe_hash"], morphology, seed) or previous.get("init_from") != record.get("init_from"):
+            raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body, seed or starting point.")
     learner = Learner(wrap_for_training(env), config.ppo)
     state = learner.init(seed)
     resuming = resume and (checkpoints / LATEST).exists()
     if resuming:
         state = checkpoint.load(checkpoints / LATEST, state)
+    elif init_from is not None:
+        # Weights and observation statistics carry over; optimiser, step count and key start afresh.
+        state = state._replace(params=warm_state.params, normalizer_params=warm_state.normalizer_params)
     start_iteration = int(state.iteration)
     log = MetricsLog(run_dir, keep_through_iteration=start_iteration)  # a damaged log is refused here
     # Everything is checked: only now is anything written.
@@ -176,6 +209,10 @@ def train(
         print_fn(f"resuming from iteration {start_iteration} ({int(state.env_steps):,} env steps)")
     elif resume:
         print_fn("nothing to resume: starting a new run")
+    if "init_from" in record and not resuming:
+        start = record["init_from"]
+        print_fn(f"starting from {start['run']} ({start['checkpoint']} checkpoint, "
+                 f"{start['env_steps']:,} env steps of recipe {start['recipe_hash']})")
     print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
              f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
              f"env steps")
