@@ -301,6 +301,8 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
                        "run that stood; fallen runs are counted, not averaged. Files: "
                        '<a href="table2_cot.csv">CSV</a>, <a href="table2_cot.md">Markdown</a>, '
                        '<a href="table2_cot.tex">LaTeX</a>.</p>')
+    if not results.cot.empty and results.cot["knee_peak_over_limit"].notna().any():
+        parts.append(_knee_table(results.cot, by))
     paired_path = results.directory / REPORT_DIR / "paired_cot.csv"
     if "paired_cot" in made:
         if by == "stroke_m":
@@ -423,6 +425,27 @@ def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m") -> str:
     return ("<h2>Speed: measured over commanded</h2>" + cells.to_html(border=0, classes="data")
             + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step; under 25% the "
               "policy is standing, 70% or more it walks.</p>")
+
+
+def _knee_table(cot: pd.DataFrame, by: str = "stroke_m") -> str:
+    """Per terrain and body: the share of knee samples above the SDK's angle-dependent peak torque
+    and the largest ratio to it (`morphbench.evaluate.knee`), over every seed and run."""
+    from morphbench.analysis.style import ordered_terrains, terrain_label
+
+    grouped = cot.groupby(["terrain", by])
+    table = pd.DataFrame({"share": grouped["knee_over_limit_share"].mean(),
+                          "peak": grouped["knee_peak_over_limit"].max()}).reset_index()
+    cells = table.assign(cell=[("—" if pd.isna(r.share) else f"{r.share:.1%} (peak {r.peak:.2f}×)")
+                               for r in table.itertuples()])
+    wide = cells.pivot(index="terrain", columns=by, values="cell")
+    wide = wide.reindex(ordered_terrains(wide.index))
+    wide.index = [terrain_label(t) for t in wide.index]
+    wide.columns = [_policy_body(by, value) for value in wide.columns]
+    return ("<h2>Knee torque beyond the real knee's limit</h2>" + wide.to_html(border=0, classes="data")
+            + "<p>The model limits each knee to a constant 115 N·m; Spot's knee gives less away from −1.5 rad "
+              "(the SDK's angle-dependent table: 31 N·m near straight, 62 N·m in deep flexion). Share of control "
+              "steps × knees above the table, mean over runs, and the largest torque over the table. A share of a few "
+              "per cent or more means the gait uses torque the real knee does not have.</p>")
 
 
 def _provenance(results: SweepResults) -> str:

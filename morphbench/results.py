@@ -137,6 +137,9 @@ def _read_metrics(path: Path) -> pd.DataFrame:
 def _read_cot(path: Path, protocol: dict) -> pd.DataFrame:
     """cot.csv, checked against protocol.json: every (terrain, run) row there, numbers numeric."""
     frame = _read_table(path, pd.read_csv)
+    for column in rundir.LATER_COT_COLUMNS:
+        if column not in frame.columns:
+            frame[column] = float("nan")
     frame = _numeric(frame, [c for c in rundir.COT_COLUMNS if c not in ("terrain", "fell")], path)
     if "terrain" not in frame.columns or "fell" not in frame.columns:
         raise _damaged(path, "no terrain or fell column")

@@ -29,7 +29,10 @@ EVAL = "eval"
 WALK = "walk.json"
 COT, TRACKING, PROTOCOL = "cot.csv", "tracking.parquet", "protocol.json"
 """The evaluation's files, in RUN_DIR/eval/."""
-COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s"]
+COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s",
+               "knee_over_limit_share", "knee_peak_over_limit"]
+LATER_COT_COLUMNS = ("knee_over_limit_share", "knee_peak_over_limit")
+"""Columns that evaluations of earlier morphbench versions lack: read as NaN, not as damage."""
 
 SCHEMA_VERSION = 2
 """Version of config.json's layout. 2: the task's overrides are replayed by evaluation, and the

@@ -308,3 +308,16 @@ def test_one_standing_seed_is_named_though_the_other_walks():
     assert [row[0] for row in rows] == ["Wavy", "Flat"]
     assert rows[1][1:] == [f"{math.hypot(0.6, 0.1) / 0.5:.0%}", "4%", f"{math.hypot(0.3, 0.2) / 0.5:.0%}",
                            f"{math.hypot(0.3, 0.2) / 0.5:.0%}"]
+
+
+def test_knee_torque_table_per_terrain_and_body():
+    from morphbench.report import _knee_table
+
+    cot = synthetic_cot().assign(knee_over_limit_share=0.0, knee_peak_over_limit=0.5)
+    heavy = (cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.0)
+    cot.loc[heavy, "knee_over_limit_share"] = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06]
+    cot.loc[heavy, "knee_peak_over_limit"] = [1.1, 1.2, 1.3, 1.4, 1.5, 1.9]
+    table = _knee_table(cot)
+    rows = [re.findall(r"<t[hd]>([^<]*)</t[hd]>", row) for row in table.split("<tbody>")[1].split("</tr>")[:-1]]
+    assert rows == [["StairsUp", "3.5% (peak 1.90×)", "0.0% (peak 0.50×)"],
+                    ["Flat", "0.0% (peak 0.50×)", "0.0% (peak 0.50×)"]]

@@ -148,3 +148,22 @@ def test_reaching_the_time_limit_is_not_a_fall(evaluated):
     assert [r["fell"] for r in rows] == [False, False]
     assert [r["duration_s"] for r in rows] == [pytest.approx(20.1), pytest.approx(20.1)]
     assert frame["t"].max() == pytest.approx(20.1)
+
+
+def test_the_knee_limit_follows_the_sdk_table():
+    from morphbench.evaluate.knee import knee_excess, knee_limit_nm
+
+    angles = np.array([-2.79, -2.5, -1.65, -1.44, -0.845, -0.25, -0.2548])
+    np.testing.assert_allclose(knee_limit_nm(angles), [62, 62, 110, 113, (113 + 31) / 2, 31, 31])
+    # Four knees over two steps: 60 N·m is under the table at −1.5 rad, over it near straight.
+    torque = np.array([[60.0, -60.0, 20.0, 0.0], [100.0, 40.0, -120.0, 0.0]])
+    angle = np.array([[-1.5, -0.25, -0.25, -1.5], [-1.5, -1.5, -1.5, -2.5]])
+    share, peak = knee_excess(torque, angle)
+    assert share == pytest.approx(2 / 8) and peak == pytest.approx(60 / 31)
+
+
+def test_every_evaluation_run_measures_the_knee_excess(evaluated):
+    cot, _ = evaluated
+    assert cot["knee_over_limit_share"].between(0, 1).all()
+    # A standing or stepping Spot loads its knees with tens of N·m: the peak ratio is neither 0 nor absurd.
+    assert cot["knee_peak_over_limit"].between(0.05, 115 / 31).all()

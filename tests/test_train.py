@@ -62,10 +62,41 @@ def test_resuming_with_another_body_is_refused_before_anything_is_written(smoke_
     copy = tmp_path / "copy"
     shutil.copytree(smoke_run, copy)
     before = {p: p.stat().st_mtime_ns for p in copy.rglob("*")}
-    with pytest.raises(MorphbenchError, match="another recipe, body or seed"):
+    with pytest.raises(MorphbenchError, match="another recipe, body, seed or starting point"):
         train(Morphology(0.15, foot_radius_m=0.05), resolve_config("smoke"), copy, seed=0, backend="mujoco",
               resume=True, print_fn=lambda _: None)
     assert {p: p.stat().st_mtime_ns for p in copy.rglob("*")} == before
+
+
+def test_a_warm_start_carries_weights_and_statistics_but_not_the_optimiser(smoke_run, tmp_path):
+    from morphbench.train.runner import train
+
+    source, _ = load_training_state(smoke_run, "best")
+    run_dir = train(0.15, resolve_config("smoke", {"iterations": 1}), tmp_path / "warm", seed=1, backend="mujoco",
+                    init_from=smoke_run, print_fn=lambda _: None)
+    state, record = load_training_state(run_dir, "latest")
+    assert record["init_from"] == {"run": str(smoke_run.resolve()), "checkpoint": "best", "preset": "smoke",
+                                   "recipe_hash": recipe_hash(resolve_config("smoke")),
+                                   "env_steps": int(source.env_steps)}
+    # The observation statistics go on counting from the source's; the step count and Adam start at 0.
+    assert int(state.normalizer_params.count) == int(source.normalizer_params.count) + 256
+    assert int(state.env_steps) == 256 and int(state.optimizer_state[1].count) == 2 * 2
+    first = state.params.policy["params"]["hidden_0"]["kernel"]
+    moved = np.abs(np.asarray(first) - np.asarray(source.params.policy["params"]["hidden_0"]["kernel"]))
+    assert moved.max() < 0.05  # four small SGD steps from the source's weights, not a new initialisation
+
+
+@pytest.mark.parametrize("stroke, settings, message", [
+    (0.0, {}, "a warm start keeps the body"),
+    (0.15, {"ppo.policy_hidden_layers": [16, 16]}, "the networks must match"),
+])
+def test_a_warm_start_from_another_body_or_network_is_refused(smoke_run, tmp_path, stroke, settings, message):
+    from morphbench.train.runner import train
+
+    with pytest.raises(MorphbenchError, match=message):
+        train(stroke, resolve_config("smoke", settings), tmp_path / "warm", init_from=smoke_run, backend="mujoco",
+              print_fn=lambda _: None)
+    assert not (tmp_path / "warm").exists()
 
 
 def test_checkpoint_holds_the_whole_training_state(smoke_run):

@@ -34,6 +34,12 @@ class CommandConfig:
     """Share of commands that are zero, so the robot learns to stand on command (MuJoCo Playground)."""
     dead_band_mps: float = 0.2
     """A planar command slower than this becomes zero (legged_gym): too slow to walk, so stand."""
+    heading_share: float = 0.0
+    """Share of commands whose yaw rate steers to a random heading instead of staying fixed
+    (legged_gym's heading command): ωz = clip(heading_gain_per_s × heading error, wz range). A fixed
+    yaw rate walks a circle, and the curriculum judges displacement."""
+    heading_gain_per_s: float = 0.5
+    """ωz per radian of heading error (legged_gym)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -235,6 +241,8 @@ def check_task(config: TaskConfig) -> TaskConfig:
         validate.positive(c.resample_s, "setting task.commands.resample_s")
     validate.number(c.zero_probability, "setting task.commands.zero_probability", 0.0, 1.0)
     validate.number(c.dead_band_mps, "setting task.commands.dead_band_mps", 0.0)
+    validate.number(c.heading_share, "setting task.commands.heading_share", 0.0, 1.0)
+    validate.positive(c.heading_gain_per_s, "setting task.commands.heading_gain_per_s")
     for f in dataclasses.fields(NoiseConfig):
         if f.name != "enabled":
             validate.number(getattr(config.noise, f.name), f"setting task.noise.{f.name}", 0.0)

@@ -147,10 +147,15 @@ class LocomotionEnv(Env):
         done = terminated | truncated
         reward = jnp.where(blown_up, 0.0, reward)  # a blow-up never reaches the learner
 
-        command = info["command"]
+        command, heading_target, follow_heading = info["command"], info["heading_target"], info["follow_heading"]
         if self._resample_steps:
             resample = steps % self._resample_steps == 0
+            command_key, heading_key = jax.random.split(command_key)
             command = jnp.where(resample, self._sample_command(command_key), command)
+            new_target, new_follow = self._sample_heading(heading_key)
+            heading_target = jnp.where(resample, new_target, heading_target)
+            follow_heading = jnp.where(resample, new_follow, follow_heading)
+        command = self._steer(command, heading_target, follow_heading, quat)
 
         metrics = {f"reward/{name}": jnp.where(blown_up, 0.0, value) for name, value in weighted.items()}
         metrics.update(
@@ -167,6 +172,8 @@ class LocomotionEnv(Env):
             **info,
             "rng": rng,
             "command": command,
+            "heading_target": heading_target,
+            "follow_heading": follow_heading,
             "last_action": action,
             "air_time_s": air_time * ~touching,
             "last_foot_contact": foot_contact,
@@ -189,7 +196,10 @@ class LocomotionEnv(Env):
         part = next(p for p in self._parts if p.name == "command")
         where = part_slices(self._parts)["command"]
         obs = state.obs.at[..., where].set(part.scale * command)
-        return state.replace(obs=obs, info={**state.info, "command": jnp.broadcast_to(command, state.info["command"].shape)})
+        command = jnp.broadcast_to(command, state.info["command"].shape)
+        # A command set from outside is kept as given: no heading steers its yaw rate.
+        return state.replace(obs=obs, info={**state.info, "command": command,
+                                            "follow_heading": jnp.zeros_like(state.info["follow_heading"])})
 
     # --- pieces ---------------------------------------------------------------------------
 
@@ -212,6 +222,21 @@ class LocomotionEnv(Env):
         slow = jnp.linalg.norm(command[:2]) < c.dead_band_mps
         command = command.at[:2].set(jnp.where(slow, 0.0, command[:2]))
         return jnp.where(jax.random.uniform(zero_key) < c.zero_probability, 0.0, command)
+
+    def _sample_heading(self, rng: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """A target heading [rad, world] and whether this command follows it."""
+        target_key, share_key = jax.random.split(rng)
+        target = jax.random.uniform(target_key, (), minval=-jnp.pi, maxval=jnp.pi)
+        return target, jax.random.uniform(share_key) < self.config.commands.heading_share
+
+    def _steer(self, command: jax.Array, target: jax.Array, follow: jax.Array, quat: jax.Array) -> jax.Array:
+        """The command with its yaw rate turning the base towards the target heading, where it follows one.
+        A zero command stays zero: standing on command means not turning either."""
+        c = self.config.commands
+        error = jnp.arctan2(jnp.sin(target - kinematics.yaw(quat)), jnp.cos(target - kinematics.yaw(quat)))
+        rate = jnp.clip(c.heading_gain_per_s * error, c.wz_radps[0], c.wz_radps[1])
+        steer = follow & jnp.any(command[:2] != 0.0)
+        return command.at[2].set(jnp.where(steer, rate, command[2]))
 
     def _push(self, rng: jax.Array, steps: jax.Array) -> jax.Array:
         r = self.config.randomization
@@ -252,11 +277,15 @@ class LocomotionEnv(Env):
         qpos = self._home_qpos.at[0:2].set(origin[:2] + offset)
         qpos = qpos.at[2].add(origin[2]).at[3:7].set(kinematics.yaw_quat(heading))
         qvel = jnp.zeros(self.layout.nv)
-        command = self._sample_command(command_key)
+        command_key, heading_key = jax.random.split(command_key)
+        heading_target, follow_heading = self._sample_heading(heading_key)
+        command = self._steer(self._sample_command(command_key), heading_target, follow_heading, qpos[3:7])
         variant = jax.random.randint(variant_key, (), 0, self._num_variants)
         info = {
             "rng": rng,
             "command": command,
+            "heading_target": heading_target,
+            "follow_heading": follow_heading,
             "last_action": jnp.zeros(self.layout.nu),
             "air_time_s": jnp.zeros(4),
             "last_foot_contact": jnp.zeros(4, bool),

@@ -7,7 +7,8 @@ Commands come from the seed alone, so every morphology evaluated with the same s
 commands and headings, run by run.
 
 Power is sampled once per control step (50 Hz): the actuator forces of the step's last physics
-substep times the joint velocities at its end.
+substep times the joint velocities at its end. The same samples give each run's knee torque
+beyond the SDK's angle-dependent limit (`knee.py`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from morphbench.env import make_env
 from morphbench.env.config import CommandConfig
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.cot import cost_of_transport
+from morphbench.evaluate.knee import knee_excess
 from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import write_atomically
 from morphbench.morphology import Morphology
@@ -128,8 +130,10 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     vx, vy, wz, _ = yaw_frame_velocities(qpos, qvel)
     speed = np.hypot(qvel[..., 0], qvel[..., 1])
     joint_velocity = qvel[..., layout.joint_qvel_adr]
-    slides = [(name, adr) for name, adr in zip(names.actuated_joint_names(stroke_m > 0), layout.joint_qpos_adr)
-              if name.endswith(names.SLIDE_JOINT_SUFFIX)]
+    joints = names.actuated_joint_names(stroke_m > 0)
+    slides = [(name, adr) for name, adr in zip(joints, layout.joint_qpos_adr) if name.endswith(names.SLIDE_JOINT_SUFFIX)]
+    knees = [index for index, name in enumerate(joints) if name.endswith("_kn")]
+    knee_angle = qpos[..., layout.joint_qpos_adr[knees]]
     rows, frames = [], []
     for run in range(runs):
         falls = np.flatnonzero(data["fell"][:, run])
@@ -137,10 +141,12 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
         end = int(falls[0]) + 1 if fell else steps
         cot = (cost_of_transport(data["force"][:end, run], joint_velocity[:end, run], layout.total_mass_kg,
                                  speed[:end, run]) if speed[:end, run].mean() > 0 else float("nan"))
+        knee_share, knee_peak = knee_excess(data["force"][:end, run][:, knees], knee_angle[:end, run])
         rows.append({"terrain": kind, "run": run, "seed": seed, "stroke_m": stroke_m, "cot": cot,
                      "mean_speed_mps": float(speed[:end, run].mean()),
                      "distance_m": float(speed[:end, run].sum() * dt), "fell": bool(fell),
-                     "duration_s": end * dt})
+                     "duration_s": end * dt, "knee_over_limit_share": knee_share,
+                     "knee_peak_over_limit": knee_peak})
         frame = pd.DataFrame({
             "t": (np.arange(end) + 1) * dt, "terrain": kind, "run": run,
             "cmd_vx": data["command"][:end, run, 0], "cmd_vy": data["command"][:end, run, 1],

@@ -60,6 +60,7 @@ TASK_CHANGES: dict[str, Any] = {
     "noise.enabled": False,
     "randomization.enabled": False,  # no friction or mass draws, no pushes
     "commands.resample_s": None,  # the protocol sets the commands itself
+    "commands.heading_share": 0.0,  # ... yaw rate included
     "auto_reset": False,
 }
 """What every evaluation (the CoT protocol, `play`, the walking benchmark) changes in the task a
