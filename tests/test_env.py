@@ -235,3 +235,43 @@ def test_standing_still_earns_no_air_time_charge(flat_mujoco, curriculum_env):
         _, trajectory = runner.hold(state, runner.env.config.steps(3.0))
         air_time = np.array([np.asarray(s.metrics["reward/feet_air_time"]) for s in trajectory])
         assert np.all(air_time >= 0.0)
+
+
+def test_heading_commands_steer_the_yaw_rate_towards_the_target():
+    from morphbench.env import kinematics
+
+    env = morphbench.make_env(0.0, "flat", "mujoco", **QUIET, **{"commands.heading_share": 0.3})
+    quat = kinematics.yaw_quat(jnp.asarray(-3.0))
+    walk = jnp.array([0.5, 0.1, 0.7])
+
+    def steer(target, command=walk, follow=True):
+        return np.asarray(env._steer(command, jnp.asarray(target), jnp.asarray(follow), quat))
+
+    # The error wraps: from −3 rad to 3 rad is −0.283 rad the short way, ωz = 0.5 × error.
+    assert steer(3.0)[2] == pytest.approx(0.5 * (6.0 - 2 * np.pi), abs=1e-5)
+    assert steer(-1.0)[2] == pytest.approx(1.0)  # 2 rad of error: 1 rad/s, the range's end
+    np.testing.assert_allclose(steer(3.0)[:2], walk[:2])  # planar command untouched
+    assert steer(3.0, follow=False)[2] == pytest.approx(0.7)  # a yaw-rate command keeps its rate
+    assert steer(3.0, command=jnp.array([0.0, 0.0, 0.7]))[2] == pytest.approx(0.7)  # turning in place stays
+    follows = np.asarray(jax.vmap(env._sample_heading)(jax.random.split(jax.random.PRNGKey(1), 4000))[1])
+    assert 0.27 < follows.mean() < 0.33  # heading_share 0.3
+
+
+def test_a_heading_command_is_followed_in_the_episode_and_a_set_command_is_not():
+    from morphbench.env import kinematics
+    from morphbench.evaluate.settings import evaluation_task
+
+    assert evaluation_task({"commands.heading_share": 1.0})["commands.heading_share"] == 0.0
+    runner = Runner(morphbench.make_env(0.0, "flat", "mujoco", **QUIET, **{"commands.heading_share": 1.0}))
+    state, _ = runner.hold(runner.start(FLAT_ROBOTS), 3)
+    qpos = state.pipeline_state.qpos
+    yaw = np.asarray(jax.vmap(kinematics.yaw)(qpos[:, 3:7] / jnp.linalg.norm(qpos[:, 3:7], axis=1, keepdims=True)))
+    error = np.angle(np.exp(1j * (np.asarray(state.info["heading_target"]) - yaw)))
+    command = np.asarray(state.info["command"])
+    moving = np.any(command[:, :2] != 0, axis=1)
+    assert moving.any()
+    np.testing.assert_allclose(command[moving, 2], np.clip(0.5 * error[moving], -1, 1), atol=1e-4)
+    assert np.asarray(state.info["follow_heading"]).all()
+    fixed = runner.env.set_command(state, jnp.array([0.5, 0.0, 0.3]))
+    fixed, _ = runner.hold(fixed, 2)
+    np.testing.assert_allclose(np.asarray(fixed.info["command"]), [[0.5, 0.0, 0.3]] * FLAT_ROBOTS)

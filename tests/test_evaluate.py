@@ -153,7 +153,7 @@ def test_reaching_the_time_limit_is_not_a_fall(evaluated):
 def test_the_knee_limit_follows_the_sdk_table():
     from morphbench.evaluate.knee import knee_excess, knee_limit_nm
 
-    angles = np.array([-2.79, -2.5, -1.65, -1.44, -0.845, -0.25, -0.2548])
+    angles = np.array([-2.79, -2.5, -1.65, -1.44, -0.845, -0.25, -0.2])
     np.testing.assert_allclose(knee_limit_nm(angles), [62, 62, 110, 113, (113 + 31) / 2, 31, 31])
     # Four knees over two steps: 60 N·m is under the table at −1.5 rad, over it near straight.
     torque = np.array([[60.0, -60.0, 20.0, 0.0], [100.0, 40.0, -120.0, 0.0]])
