@@ -150,9 +150,8 @@ class LocomotionEnv(Env):
         command, heading_target, follow_heading = info["command"], info["heading_target"], info["follow_heading"]
         if self._resample_steps:
             resample = steps % self._resample_steps == 0
-            command_key, heading_key = jax.random.split(command_key)
             command = jnp.where(resample, self._sample_command(command_key), command)
-            new_target, new_follow = self._sample_heading(heading_key)
+            new_target, new_follow = self._sample_heading(command_key)
             heading_target = jnp.where(resample, new_target, heading_target)
             follow_heading = jnp.where(resample, new_follow, follow_heading)
         command = self._steer(command, heading_target, follow_heading, quat)
@@ -224,8 +223,9 @@ class LocomotionEnv(Env):
         return jnp.where(jax.random.uniform(zero_key) < c.zero_probability, 0.0, command)
 
     def _sample_heading(self, rng: jax.Array) -> tuple[jax.Array, jax.Array]:
-        """A target heading [rad, world] and whether this command follows it."""
-        target_key, share_key = jax.random.split(rng)
+        """A target heading [rad, world] and whether this command follows it, from the command's key.
+        fold_in leaves the command's own draw as it was, so heading_share 0 trains bit for bit as before."""
+        target_key, share_key = jax.random.split(jax.random.fold_in(rng, 1))
         target = jax.random.uniform(target_key, (), minval=-jnp.pi, maxval=jnp.pi)
         return target, jax.random.uniform(share_key) < self.config.commands.heading_share
 
@@ -277,8 +277,7 @@ class LocomotionEnv(Env):
         qpos = self._home_qpos.at[0:2].set(origin[:2] + offset)
         qpos = qpos.at[2].add(origin[2]).at[3:7].set(kinematics.yaw_quat(heading))
         qvel = jnp.zeros(self.layout.nv)
-        command_key, heading_key = jax.random.split(command_key)
-        heading_target, follow_heading = self._sample_heading(heading_key)
+        heading_target, follow_heading = self._sample_heading(command_key)
         command = self._steer(self._sample_command(command_key), heading_target, follow_heading, qpos[3:7])
         variant = jax.random.randint(variant_key, (), 0, self._num_variants)
         info = {

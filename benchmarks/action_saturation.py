@@ -1,0 +1,62 @@
+"""How often a trained policy asks for the edge of its action range, per terrain and joint type.
+
+Actions are in [−1, 1] (Brax's tanh-normal) and the env maps them to home ± action_scale_rad, so
+a policy that often asks for ±1 wants joint targets the range does not give. Runs the evaluation
+protocol's rollout (deterministic policy, the protocol's commands and spawn) and counts the
+share of action samples with |a| > 0.95, for every revolute joint type and the slides.
+
+    python benchmarks/action_saturation.py RUN_DIR [RUN_DIR ...] [--terrains flat,smooth_slope]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from morphbench import robot_names as names
+from morphbench import rundir
+from morphbench.evaluate import protocol
+from morphbench.train.policy import load_policy, read_run_config
+
+SATURATED = 0.95
+RUNS, DURATION_S, SEED = 5, 10.0, 0
+
+
+def saturation(run_dir: str, kind: str) -> dict[str, float]:
+    record = read_run_config(run_dir)
+    policy, body = load_policy(run_dir, "best"), rundir.morphology(record)
+    actions = []
+
+    def recording(obs):
+        action = policy(obs)
+        actions.append(np.asarray(action))
+        return action
+
+    protocol.rollout(recording, body, kind, RUNS, DURATION_S, SEED, protocol.run_task(record))
+    saturated = np.abs(np.stack(actions)) > SATURATED  # [T, runs, joints]
+    joints = names.actuated_joint_names(body.stroke_m > 0)
+    shares = {"all": float(saturated.mean())}
+    for suffix in names.REVOLUTE_JOINT_SUFFIXES + ((names.SLIDE_JOINT_SUFFIX,) if body.stroke_m > 0 else ()):
+        columns = [i for i, name in enumerate(joints) if name.endswith(f"_{suffix}")]
+        shares[suffix] = float(saturated[..., columns].mean())
+    return shares
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+")
+    parser.add_argument("--terrains", default="flat,smooth_slope")
+    args = parser.parse_args()
+    print(f"share of action samples with |a| > {SATURATED} ({RUNS} protocol runs of {DURATION_S:g} s, seed {SEED})")
+    print("| run | terrain | all | hx | hy | kn | ext |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for run in args.runs:
+        for kind in args.terrains.split(","):
+            s = saturation(run, kind)
+            cells = [f"{s[k]:.0%}" if k in s else "–" for k in ("all", "hx", "hy", "kn", "ext")]
+            print(f"| {run} | {kind} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
