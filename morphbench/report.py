@@ -290,7 +290,7 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
                      "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")
     if not results.tracking.empty:
-        parts.append(_speed_check(results.tracking, by))
+        parts.append(_speed_check(results.tracking, by, results.cot))
     if not results.cot.empty:
         parts.append(_fall_check(results.cot, by))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
@@ -349,7 +349,7 @@ def _bodies(spec) -> str:
     return text
 
 
-def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
+def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m", cot: pd.DataFrame | None = None) -> str:
     """Say loudly when a policy stands rather than walks: a CoT table of standing robots looks like data.
 
     Checked per trained policy (stroke and seed), so one seed that stands is named even when the
@@ -380,7 +380,7 @@ def _speed_check(tracking: pd.DataFrame, by: str = "stroke_m") -> str:
                          f"{BARELY_MOVING_RATIO:.0%} of the commanded speed): {html.escape(where)}. There the CoT is "
                          f"the cost of standing or stumbling, not of a gait; read the comparison only where every "
                          f"body walks.</div>")
-    return "".join(parts) + _speed_table(by_terrain, by)
+    return "".join(parts) + _speed_table(by_terrain, by, cot)
 
 
 FALL_WARNING_FRACTION = 0.5
@@ -412,19 +412,25 @@ def _policy_body(by: str, value: float) -> str:
     return f"{value:g} m" if by == "stroke_m" else body_label(by, value)
 
 
-def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m") -> str:
+def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m", cot: pd.DataFrame | None = None) -> str:
     """Measured over commanded planar speed (`speed_summary` per terrain and seed), one row per
-    terrain, one column per policy."""
+    terrain, one column per policy; with the evaluation's falls where there were any, since a run's
+    speed counts only until it fell."""
     from morphbench.analysis.style import ordered_terrains, terrain_label
 
     table = speeds.pivot_table(index="terrain", columns=[by, "seed"], values="ratio")
     table = table.reindex(ordered_terrains(table.index))
-    table.index = [terrain_label(t) for t in table.index]
-    table.columns = [f"{_policy_body(by, value)}, seed {seed}" for value, seed in table.columns]
     cells = table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}")
+    if cot is not None and not cot.empty:
+        falls = cot.assign(fell=cot["fell"].astype(bool)).groupby(["terrain", by, "seed"])["fell"].agg(["sum", "size"])
+        for (terrain, value, seed), row in falls.iterrows():
+            if row["sum"] and terrain in cells.index and (value, seed) in cells.columns:
+                cells.loc[terrain, (value, seed)] += f" ({row['sum']} of {row['size']} fell)"
+    cells.index = [terrain_label(t) for t in cells.index]
+    cells.columns = [f"{_policy_body(by, value)}, seed {seed}" for value, seed in cells.columns]
     return ("<h2>Speed: measured over commanded</h2>" + cells.to_html(border=0, classes="data")
-            + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step; under 25% the "
-              "policy is standing, 70% or more it walks.</p>")
+            + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step until "
+              "it fell; under 25% the policy is standing, 70% or more it walks, if it does not fall.</p>")
 
 
 def _knee_table(cot: pd.DataFrame, by: str = "stroke_m") -> str:

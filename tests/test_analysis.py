@@ -321,3 +321,18 @@ def test_knee_torque_table_per_terrain_and_body():
     rows = [re.findall(r"<t[hd]>([^<]*)</t[hd]>", row) for row in table.split("<tbody>")[1].split("</tr>")[:-1]]
     assert rows == [["StairsUp", "3.5% (peak 1.90×)", "0.0% (peak 0.50×)"],
                     ["Flat", "0.0% (peak 0.50×)", "0.0% (peak 0.50×)"]]
+
+
+def test_the_speed_table_shows_falls_next_to_speeds():
+    """A run's speed counts until it fell: a policy that races downhill and falls looks fast alone."""
+    from morphbench.report import _speed_check
+
+    one_seed = pd.concat([synthetic_tracking(), synthetic_tracking().assign(terrain="stairs_up")], ignore_index=True)
+    tracking = pd.concat([one_seed, one_seed.assign(seed=1)], ignore_index=True)
+    cot = synthetic_cot()
+    table = _speed_check(tracking, cot=cot).split("<h2>Speed: measured over commanded</h2>")[1]
+    rows = {row[0]: row[1:] for row in (re.findall(r"<t[hd]>([^<]*)</t[hd]>", r)
+                                        for r in table.split("<tbody>")[1].split("</tr>")[:-1])}
+    ratio = f"{math.hypot(0.6, 0.1) / 0.5:.0%}"
+    assert rows["StairsUp"][:2] == [ratio, f"{ratio} (1 of 3 fell)"]  # stroke 0, seeds 0 and 1
+    assert not any("fell" in cell for cell in rows["Flat"])
