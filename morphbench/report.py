@@ -391,7 +391,7 @@ def _fall_check(cot: pd.DataFrame, by: str = "stroke_m") -> str:
     """Say loudly where policies fall: Table II averages only the runs that stood, which can be one of five."""
     from morphbench.analysis.style import ordered_terrains, terrain_label
 
-    fell = cot.assign(fell=cot["fell"].astype(bool)).groupby(["terrain", by, "seed"])["fell"].agg(["sum", "size"])
+    fell = _fall_counts(cot, by)
     often = fell[fell["sum"] >= FALL_WARNING_FRACTION * fell["size"]].reset_index()
     if often.empty:
         return ""
@@ -404,6 +404,11 @@ def _fall_check(cot: pd.DataFrame, by: str = "stroke_m") -> str:
     return (f'<div class="warn"><b>On some terrains the policies fall</b> (in at least '
             f"{FALL_WARNING_FRACTION:.0%} of the evaluation runs): {html.escape(where)}. Table II averages the runs "
             f"that stood, so there its CoT is of the few that did, not of a gait that works.</div>")
+
+
+def _fall_counts(cot: pd.DataFrame, by: str) -> pd.DataFrame:
+    """Fallen ('sum') and all ('size') evaluation runs per terrain, body and training seed."""
+    return cot.assign(fell=cot["fell"].astype(bool)).groupby(["terrain", by, "seed"])["fell"].agg(["sum", "size"])
 
 
 def _policy_body(by: str, value: float) -> str:
@@ -422,8 +427,7 @@ def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m", cot: pd.DataFrame |
     table = table.reindex(ordered_terrains(table.index))
     cells = table.map(lambda v: "—" if pd.isna(v) else f"{v:.0%}")
     if cot is not None and not cot.empty:
-        falls = cot.assign(fell=cot["fell"].astype(bool)).groupby(["terrain", by, "seed"])["fell"].agg(["sum", "size"])
-        for (terrain, value, seed), row in falls.iterrows():
+        for (terrain, value, seed), row in _fall_counts(cot, by).iterrows():
             if row["sum"] and terrain in cells.index and (value, seed) in cells.columns:
                 cells.loc[terrain, (value, seed)] += f" ({row['sum']} of {row['size']} fell)"
     cells.index = [terrain_label(t) for t in cells.index]

@@ -5,7 +5,8 @@ of links and joints are the ones the xacro templates write; the rest are added b
 """
 
 LEGS = ("fl", "fr", "hl", "hr")  # front-left, front-right, hind-left, hind-right
-REVOLUTE_JOINT_SUFFIXES = ("hx", "hy", "kn")  # hip ab/adduction, hip flexion, knee
+KNEE_JOINT_SUFFIX = "kn"
+REVOLUTE_JOINT_SUFFIXES = ("hx", "hy", KNEE_JOINT_SUFFIX)  # hip ab/adduction, hip flexion, knee
 SLIDE_JOINT_SUFFIX = "ext"  # the added prismatic joint, foot extension
 
 BASE_BODY = "body"

@@ -233,7 +233,8 @@ class LocomotionEnv(Env):
         """The command with its yaw rate turning the base towards the target heading, where it follows one.
         A zero command stays zero: standing on command means not turning either."""
         c = self.config.commands
-        error = jnp.arctan2(jnp.sin(target - kinematics.yaw(quat)), jnp.cos(target - kinematics.yaw(quat)))
+        offset = target - kinematics.yaw(quat)
+        error = jnp.arctan2(jnp.sin(offset), jnp.cos(offset))
         rate = jnp.clip(c.heading_gain_per_s * error, c.wz_radps[0], c.wz_radps[1])
         steer = follow & jnp.any(command[:2] != 0.0)
         return command.at[2].set(jnp.where(steer, rate, command[2]))

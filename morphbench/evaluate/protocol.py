@@ -132,7 +132,7 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     joint_velocity = qvel[..., layout.joint_qvel_adr]
     joints = names.actuated_joint_names(stroke_m > 0)
     slides = [(name, adr) for name, adr in zip(joints, layout.joint_qpos_adr) if name.endswith(names.SLIDE_JOINT_SUFFIX)]
-    knees = [index for index, name in enumerate(joints) if name.endswith("_kn")]
+    knees = [index for index, name in enumerate(joints) if name.endswith(f"_{names.KNEE_JOINT_SUFFIX}")]
     knee_angle = qpos[..., layout.joint_qpos_adr[knees]]
     rows, frames = [], []
     for run in range(runs):
