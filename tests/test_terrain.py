@@ -68,29 +68,44 @@ def test_rough_slope_perturbation_range_at_evaluation():
     params = gen.eval_params("rough_slope")
     rough = gen.generate_tile(params, 3)
     smooth = gen.generate_tile(gen.SmoothSlope(params.slope_rad), 3)
-    added = _outside_platform(rough - smooth)
+    added = rough - smooth
     assert (params.perturbation_low_m, params.perturbation_high_m) == (0.05, 0.15)
-    assert added.min() >= 0.05 - 1e-9 and added.max() <= 0.15 + 1e-9
-    assert added.min() < 0.055 and added.max() > 0.145  # the whole range is used
-    assert np.std(added) == pytest.approx(0.1 / math.sqrt(12), rel=0.1)  # uniform
+    assert added.min() >= -1e-9 and added.max() <= 0.15 + 1e-9
+    # The random heights sit on nodes every 0.2 m (every second vertex); away from the border and
+    # the platform they are uniform in [0.05, 0.15] and use the whole range.
+    nodes = added[2:-1:2, 2:-1:2]
+    inner = GEOMETRY.distance_from_centre()[2:-1:2, 2:-1:2] > GEOMETRY.platform_m / 2 + 0.2 + 1e-9
+    nodes = nodes[inner]
+    assert nodes.min() >= 0.05 - 1e-9 and nodes.max() <= 0.15 + 1e-9
+    assert nodes.min() < 0.055 and nodes.max() > 0.145
+    assert np.std(nodes) == pytest.approx(0.1 / math.sqrt(12), rel=0.1)
+    # Between nodes the heights are linear: every vertex between two nodes is their mean, and no
+    # neighbouring vertices differ by more than half the largest node-to-node change.
+    np.testing.assert_allclose(added[4:-4:2, 5:-3:2], (added[4:-4:2, 4:-4:2] + added[4:-4:2, 6:-2:2]) / 2, atol=1e-12)
+    for axis in (0, 1):  # the largest change, 0 to 0.15 m, spreads over a node spacing of 2 vertices
+        assert np.abs(np.diff(added, axis=axis)).max() <= 0.15 / 2 + 1e-9
 
 
-def test_random_obstacle_heights_and_sizes_at_evaluation():
+def test_random_obstacle_heights_sizes_pits_and_cover_at_evaluation():
     params = gen.eval_params("random_obstacles")
     heights = gen.generate_tile(params, 5)
-    raised = _outside_platform(heights)
-    raised = raised[raised > 0]
-    assert raised.min() >= 0.05 - 1e-9 and raised.max() <= 0.35 + 1e-9
-    assert raised.max() > 0.3  # 40 blocks reach close to the maximum
+    blocks = _outside_platform(heights)
+    blocks = blocks[blocks != 0]
+    assert np.abs(blocks).min() >= 0.05 - 1e-9 and np.abs(blocks).max() <= 0.35 + 1e-9
+    assert blocks.max() > 0.3 and blocks.min() < -0.3  # blocks and pits both reach the maximum
+    # About half the tile outside the platform is covered, as legged_gym's obstacles cover it, and
+    # pits and raised blocks each take a fair part of it.
+    outside = _outside_platform(heights)
+    assert 0.4 <= np.mean(outside != 0) <= 0.6
+    assert 0.3 <= np.mean(outside < 0) / np.mean(outside != 0) <= 0.7
     # Each block has its own random height, so the vertices of one height are one block's
-    # visible part: no extent can exceed the largest block, and the largest are near 0.8 m.
+    # visible part: no extent can exceed the largest block (0.8 m).
     extents = []
-    for value in np.unique(heights[heights > 0]):
+    for value in np.unique(heights[heights != 0]):
         rows, cols = np.nonzero(heights == value)
         extents += [(np.ptp(rows) + 1) * RES, (np.ptp(cols) + 1) * RES]
     assert max(extents) <= 0.8 + 1e-9
     assert max(extents) >= 0.6
-    assert 0.2 <= float(np.median(extents)) <= 0.6  # sides uniform in [0.1, 0.8], some hidden
     assert np.all(heights[GEOMETRY.distance_from_centre() <= GEOMETRY.platform_m / 2] == 0)
 
 

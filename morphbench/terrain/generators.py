@@ -81,9 +81,10 @@ class RoughSlope:
     slope_rad: float
     perturbation_low_m: float
     perturbation_high_m: float
-    """Heights added outside the platform are uniform in [low, high]."""
+    """Heights added outside the platform are uniform in [low, high] at the nodes of a coarse grid."""
     perturbation_cell_m: float = 0.2
-    """Side of the square patches that share one perturbation."""
+    """Spacing of that coarse grid; the heights between its nodes are interpolated linearly, as
+    legged_gym's rough terrain does (random heights every 0.2 m, linear in between)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,8 +102,13 @@ class RandomObstacles:
     max_height_m: float
     min_size_m: float = 0.1
     max_size_m: float = 0.8
-    count: int = 40
-    """Rectangular blocks per tile; sides uniform in [min_size, max_size], rounded to cells."""
+    count: int = 220
+    """Rectangular blocks per tile; sides uniform in [min_size, max_size], rounded to cells. 220
+    blocks of the paper's sizes cover about half of the tile, as legged_gym's 20 blocks of 1–2 m
+    do (the paper gives no count)."""
+    pit_share: float = 0.5
+    """Share of the blocks that are pits (sunk by their height instead of raised), as in
+    legged_gym's obstacles, whose heights are drawn from ±h and ±h/2."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -206,13 +212,31 @@ def _smooth_slope(params: SmoothSlope, rng: np.random.Generator, geometry: TileG
 
 
 def _rough_slope(params: RoughSlope, rng: np.random.Generator, geometry: TileGeometry) -> np.ndarray:
-    patch = max(1, round(params.perturbation_cell_m / geometry.resolution_m))
-    patches = -(-geometry.cells // patch)
-    noise = rng.uniform(params.perturbation_low_m, params.perturbation_high_m, (patches, patches))
-    noise = np.kron(noise, np.ones((patch, patch)))[: geometry.cells, : geometry.cells]
-    noise[_platform_mask(geometry)] = 0.0
-    noise[0, :] = noise[:, 0] = 0.0  # the border stays at 0, where neighbouring tiles join
+    node_cells = max(1, round(params.perturbation_cell_m / geometry.resolution_m))
+    nodes = -(-geometry.cells // node_cells) + 1  # the last node lies on or beyond the far border
+    noise_nodes = rng.uniform(params.perturbation_low_m, params.perturbation_high_m, (nodes, nodes))
+    # Nodes on the border or the platform hold 0, so the roughness ramps down to both over one
+    # node spacing instead of stepping (tiles join at height 0; the spawn platform stays flat).
+    node_geometry_m = np.arange(nodes) * node_cells * geometry.resolution_m
+    node_x, node_y = np.meshgrid(node_geometry_m, node_geometry_m)
+    centre = geometry.size_m / 2
+    node_distance = np.maximum(np.abs(node_x - centre), np.abs(node_y - centre))
+    on_platform = node_distance <= geometry.platform_m / 2 + 1e-9
+    on_border = (node_x <= 1e-9) | (node_y <= 1e-9) | (node_x >= geometry.size_m - 1e-9) | (node_y >= geometry.size_m - 1e-9)
+    noise_nodes[on_platform | on_border] = 0.0
+    noise = _bilinear(noise_nodes, node_cells, geometry.cells)
+    noise[_platform_mask(geometry)] = 0.0  # vertices between platform nodes
+    noise[0, :] = noise[:, 0] = 0.0
     return _pyramid(params.slope_rad, geometry) + noise
+
+
+def _bilinear(nodes: np.ndarray, node_cells: int, cells: int) -> np.ndarray:
+    """Values at every vertex [cells, cells] from a grid of nodes `node_cells` vertices apart."""
+    position = np.arange(cells) / node_cells
+    low = np.minimum(np.floor(position).astype(int), nodes.shape[0] - 2)
+    frac = position - low
+    rows = nodes[low] * (1 - frac)[:, None] + nodes[low + 1] * frac[:, None]  # along y
+    return rows[:, low] * (1 - frac)[None, :] + rows[:, low + 1] * frac[None, :]  # along x
 
 
 def stair_tread_cells(params: Stairs, geometry: TileGeometry) -> int:
@@ -243,8 +267,8 @@ def _random_obstacles(
         )
         column, row = rng.integers(0, cells - width + 1), rng.integers(0, cells - depth + 1)
         height = rng.uniform(params.min_height_m, params.max_height_m)
-        block = heights[row : row + depth, column : column + width]
-        np.maximum(block, height, out=block)
+        sign = -1.0 if rng.uniform() < params.pit_share else 1.0
+        heights[row : row + depth, column : column + width] = sign * height  # a later block covers
     heights[_platform_mask(geometry)] = 0.0
     heights[0, :] = heights[:, 0] = 0.0  # the border stays at 0, where neighbouring tiles join
     return heights
