@@ -19,7 +19,7 @@ UPPER_LEG_ORIGIN = (0.0, 0.110945, 0.0)
 KNEE_ORIGIN = (0.025, 0.0, -0.3205)
 FOOT_CENTRE = (0.0, 0.0, -0.3365)
 RANGES = {"hx": (-0.785398, 0.785398), "hy": (-0.898845, 2.295108), "kn": (-2.7929, -0.254801)}
-RIGHT_HY_UPPER = 2.24506
+FRONT_RIGHT_HY_UPPER = 2.24506  # the URDF's fr_hy alone; the other three share 2.295108
 MENAGERIE_TOTAL_MASS_KG = 50.34
 SIGNS = {"fl": (1, 1), "fr": (1, -1), "hl": (-1, 1), "hr": (-1, -1)}  # (front, left)
 
@@ -99,9 +99,49 @@ def test_joint_ranges_are_radians_from_the_reference(spot_models, stroke):
     model = spot_models[stroke]
     for leg, (_, left) in SIGNS.items():
         for suffix, (low, high) in RANGES.items():
-            if suffix == "hy" and left == -1:
-                high = RIGHT_HY_UPPER
+            if suffix == "hy" and leg == "fr":
+                high = FRONT_RIGHT_HY_UPPER
             np.testing.assert_allclose(model.joint(f"{leg}_{suffix}").range, [low, high], atol=1e-4)
+
+
+# MuJoCo Menagerie's Spot (boston_dynamics_spot/spot.xml): COM and principal moments of each leg
+# link, front-left; hind legs negate the hip COM's x, right legs the COMs' y. Menagerie rotates the
+# hip's principal axes by quat (1, 1, -1, 1) and the lower leg's by (1, 0, 0, 1).
+MENAGERIE_LINKS = {
+    "hip": ((-0.0054, 0.0128, 0.0), (0.00227, 0.00211, 0.00181), (1, 1, -1, 1)),
+    "uleg": ((0.0051, -0.0024, -0.121), (0.02756, 0.02735, 0.00285), (1, 0, 0, 0)),
+    "lleg": ((0.0023, 0.0, -0.180), (0.00405, 0.00400, 0.00015), (1, 0, 0, 1)),
+}
+
+
+def _inertia_tensor(moments, quat_wxyz) -> np.ndarray:
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, np.asarray(quat_wxyz, float) / np.linalg.norm(quat_wxyz))
+    rotation = rotation.reshape(3, 3)
+    return rotation @ np.diag(moments) @ rotation.T
+
+
+def test_leg_links_have_menageries_com_and_inertia_tensor(spot_models):
+    model = spot_models[0.0]
+    for leg, (front, left) in SIGNS.items():
+        for link, (com, moments, quat) in MENAGERIE_LINKS.items():
+            body = model.body(f"{leg}_{link}")
+            expected_com = np.array(com) * [front if link == "hip" else 1, left, 1]
+            np.testing.assert_allclose(body.ipos, expected_com, atol=1e-4, err_msg=f"{leg}_{link}")
+            # Compare the inertia tensors in the link frame (MuJoCo may order the principal axes
+            # differently from Menagerie, the tensor is the same).
+            np.testing.assert_allclose(_inertia_tensor(body.inertia, body.iquat),
+                                       _inertia_tensor(moments, quat), atol=1e-6, err_msg=f"{leg}_{link}")
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_joints_have_no_passive_losses(spot_models, stroke):
+    # docs/model.md: no public source measures Spot's joint damping or friction, so there is none;
+    # the actuators would pay it and it would enter every Cost of Transport.
+    model = spot_models[stroke]
+    actuated = [model.actuator(i).trnid[0] for i in range(model.nu)]
+    assert np.all(model.dof_damping[model.jnt_dofadr[actuated]] == 0.0)
+    assert np.all(model.dof_frictionloss[model.jnt_dofadr[actuated]] == 0.0)
 
 
 def test_total_mass_is_the_documented_one(spot_models):
