@@ -1,0 +1,32 @@
+"""The pins of pyproject.toml that must move together (docs/dependencies.md)."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+PYPROJECT = tomllib.loads((Path(__file__).resolve().parent.parent / "pyproject.toml").read_text())
+
+
+def _pins(requirements: list[str]) -> dict[str, str]:
+    """{'jax[cuda12]': '0.9.2', ...} for every exact pin."""
+    pins = {}
+    for requirement in requirements:
+        match = re.fullmatch(r"\s*([A-Za-z0-9_.\-\[\]]+)\s*==\s*([^\s;]+)\s*", requirement)
+        if match:
+            pins[match.group(1).lower()] = match.group(2)
+    return pins
+
+
+def test_jax_jaxlib_and_the_cuda_extras_pin_one_version():
+    main = _pins(PYPROJECT["project"]["dependencies"])
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    assert main["jax[cpu]"] == main["jaxlib"]
+    assert _pins(extras["cuda"]) == {"jax[cuda12]": main["jaxlib"]}
+    assert _pins(extras["cuda13"]) == {"jax[cuda13]": main["jaxlib"]}
+
+
+def test_mujoco_and_mjx_are_the_same_release():
+    main = _pins(PYPROJECT["project"]["dependencies"])
+    assert main["mujoco"] == main["mujoco-mjx"]
