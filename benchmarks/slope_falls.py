@@ -1,0 +1,78 @@
+"""Where and why policies fall on the evaluation's SmoothSlope pyramids.
+
+Runs the evaluation protocol's rollout (its commands, spawn and seed) and, for every run that
+fell, finds where the base was when it fell: on its start platform (the summit), on a face, or
+in a valley between two pyramids (within 0.4 m of a tile border, where the slope turns from
+down to up), and whether it was walking downhill or uphill there. Non-fallen runs give the
+reference: their mean commanded speed against the fallen runs'.
+
+    python benchmarks/slope_falls.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain smooth_slope]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from morphbench import rundir
+from morphbench.evaluate import protocol
+from morphbench.train.policy import load_policy, read_run_config
+
+VALLEY_HALF_WIDTH_M = 0.4
+
+
+def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> list[dict]:
+    record = read_run_config(run_dir)
+    policy, body = load_policy(run_dir, "latest"), rundir.morphology(record)
+    data = protocol.rollout(policy, body, kind, runs, duration_s, seed, protocol.run_task(record))
+    terrain = data["env"].terrain
+    centres = terrain.spawn_origins_m.reshape(-1, 3)[:, :2]
+    half_tile = terrain.geometry.size_m / 2
+    platform_half = terrain.geometry.platform_m / 2
+    rows = []
+    for run in range(runs):
+        fell_at = np.flatnonzero(data["fell"][:, run])
+        end = int(fell_at[0]) if fell_at.size else data["fell"].shape[0] - 1
+        # The step before the fall: the base still where it lost its footing.
+        xy = data["qpos"][max(end - 1, 0), run, :2]
+        velocity = data["qvel"][max(end - 1, 0), run, :2]
+        offset = xy - centres[np.argmin(np.max(np.abs(centres - xy), axis=1))]
+        distance = float(np.max(np.abs(offset)))
+        # Outward from the summit is downhill on these pyramids (the platform is the top).
+        outward = np.where(np.abs(offset) == distance, np.sign(offset), 0.0)
+        downhill = float(velocity @ outward) > 0
+        if distance <= platform_half:
+            zone = "platform"
+        elif distance >= half_tile - VALLEY_HALF_WIDTH_M:
+            zone = "valley"
+        else:
+            zone = "face, downhill" if downhill else "face, uphill"
+        command = data["command"][max(end - 1, 0), run]
+        rows.append({"run": run, "fell": bool(fell_at.size), "time_s": (end + 1) * data["dt"], "zone": zone,
+                     "command_speed_mps": float(np.hypot(command[0], command[1])),
+                     "command_yaw_radps": float(command[2])})
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs_dirs", nargs="+", metavar="RUN_DIR")
+    parser.add_argument("--runs", type=int, default=20)
+    parser.add_argument("--terrain", default="smooth_slope")
+    args = parser.parse_args()
+    zones = ("platform", "face, downhill", "face, uphill", "valley")
+    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | commanded speed: fell / stood |")
+    print("| --- | --- | " + " | ".join("---" for _ in zones) + " | --- | --- |")
+    for run_dir in args.runs_dirs:
+        rows = falls(run_dir, args.terrain, args.runs)
+        fell = [r for r in rows if r["fell"]]
+        stood = [r for r in rows if not r["fell"]]
+        counts = " | ".join(str(sum(r["zone"] == z for r in fell)) for z in zones)
+        mean = lambda rs, key: f"{np.mean([r[key] for r in rs]):.2f}" if rs else "–"  # noqa: E731
+        print(f"| {run_dir} | {len(fell)} of {len(rows)} | {counts} | {mean(fell, 'time_s')} s | "
+              f"{mean(fell, 'command_speed_mps')} / {mean(stood, 'command_speed_mps')} m/s |")
+
+
+if __name__ == "__main__":
+    main()
