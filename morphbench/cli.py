@@ -41,11 +41,12 @@ def _command_model(args: argparse.Namespace) -> None:
 
 
 def _morphology(args: argparse.Namespace) -> Morphology:
-    """The body of --stroke, --foot-radius and --actuator-mass, validated."""
+    """The body of --stroke, --foot-radius, --actuator-mass and --slide-force, validated."""
     return Morphology(
         stroke_m=validate.number(args.stroke, "stroke"),
         foot_radius_m=validate.number(args.foot_radius, "foot radius"),
         actuator_mass_kg=validate.number(args.actuator_mass, "actuator mass"),
+        slide_force_n=validate.number(args.slide_force, "slide force"),
     )
 
 
@@ -56,6 +57,9 @@ def _add_body_arguments(parser: argparse.ArgumentParser, stroke_help: str) -> No
     parser.add_argument("--actuator-mass", default=f"{PLAIN_SPOT.actuator_mass_kg:g}", metavar="KG",
                         help=f"mass of each added linear actuator in kg, used when stroke > 0 "
                              f"(default {PLAIN_SPOT.actuator_mass_kg:g})")
+    parser.add_argument("--slide-force", default=f"{PLAIN_SPOT.slide_force_n:g}", metavar="N",
+                        help=f"force limit of each added linear actuator in newtons, used when stroke > 0 "
+                             f"(default {PLAIN_SPOT.slide_force_n:g})")
 
 
 def _checked_output_path(text: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
@@ -192,7 +196,8 @@ def _sweep_spec(args: argparse.Namespace):
     from morphbench.sweep.runner import SWEEP_FILE
     from morphbench.train.config import parse_setting
 
-    flags = {"--foot-radii": args.foot_radii, "--actuator-masses": args.actuator_masses, "--seeds": args.seeds,
+    flags = {"--foot-radii": args.foot_radii, "--actuator-masses": args.actuator_masses,
+             "--slide-forces": args.slide_forces, "--seeds": args.seeds,
              "--preset": args.preset, "--set": args.set or None, "--terrains": args.terrains,
              "--eval-runs": args.eval_runs, "--eval-duration": args.eval_duration, "--backend": args.backend}
     given = [flag for flag, value in flags.items() if value is not None]
@@ -214,7 +219,8 @@ def _sweep_spec(args: argparse.Namespace):
     settings = tuple(sorted(parse_setting(text) for text in args.set or ()))
     others = {key: sweep_spec.parse_list(text, flag.removeprefix("--"), float)
               for key, flag, text in (("foot_radii_m", "--foot-radii", args.foot_radii),
-                                      ("actuator_masses_kg", "--actuator-masses", args.actuator_masses))
+                                      ("actuator_masses_kg", "--actuator-masses", args.actuator_masses),
+                                      ("slide_forces_n", "--slide-forces", args.slide_forces))
               if text is not None}
     return sweep_spec.SweepSpec(
         strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float), **others,
@@ -384,6 +390,8 @@ def build_parser() -> argparse.ArgumentParser:
                             f"varies the stroke or one other body parameter")
     sweep.add_argument("--actuator-masses", metavar="KG1,KG2",
                        help=f"mass of each added linear actuator in kg (default {PLAIN_SPOT.actuator_mass_kg:g})")
+    sweep.add_argument("--slide-forces", metavar="N1,N2",
+                       help=f"force limit of each added linear actuator in N (default {PLAIN_SPOT.slide_force_n:g})")
     sweep.add_argument("--seeds", metavar="S1,S2", help="training seeds (default 0)")
     sweep.add_argument("--preset", choices=PRESETS, help="the recipe's size (default quick)")
     sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)")

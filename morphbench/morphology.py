@@ -14,6 +14,7 @@ PAPER_STROKE_M = 0.15
 MIN_FOOT_RADIUS_M = 0.01
 MAX_FOOT_RADIUS_M = 0.08
 MAX_ACTUATOR_MASS_KG = 5.0
+MIN_SLIDE_FORCE_N, MAX_SLIDE_FORCE_N = 50.0, 5000.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,11 +27,15 @@ class Morphology:
     """Radius of the sphere feet [m] (Menagerie's Spot)."""
     actuator_mass_kg: float = 0.5
     """Mass of each added linear actuator's stator [kg]; only counts when stroke_m > 0."""
+    slide_force_n: float = 500.0
+    """Force limit of each added linear actuator [N], about four times one leg's static share of
+    the robot's weight; only counts when stroke_m > 0."""
 
     def __post_init__(self) -> None:
         _check_range("stroke", self.stroke_m, 0.0, MAX_STROKE_M, "m")
         _check_range("foot radius", self.foot_radius_m, MIN_FOOT_RADIUS_M, MAX_FOOT_RADIUS_M, "m")
         _check_range("actuator mass", self.actuator_mass_kg, 0.0, MAX_ACTUATOR_MASS_KG, "kg")
+        _check_range("slide force", self.slide_force_n, MIN_SLIDE_FORCE_N, MAX_SLIDE_FORCE_N, "N")
 
     @property
     def has_slide(self) -> bool:
@@ -74,6 +79,7 @@ class Morphology:
             "stroke": repr(float(self.stroke_m)),
             "foot_radius": repr(float(self.foot_radius_m)),
             "actuator_mass": repr(float(self.actuator_mass_kg)),
+            "slide_force": repr(float(self.slide_force_n)),
         }
 
 
@@ -117,5 +123,6 @@ AXES = {
     "stroke_m": Axis("stroke_m", "strokes_m", "stroke", "m", "stroke", 1000, "mm"),
     "foot_radius_m": Axis("foot_radius_m", "foot_radii_m", "foot radius", "m", "foot", 1000, "mm"),
     "actuator_mass_kg": Axis("actuator_mass_kg", "actuator_masses_kg", "actuator mass", "kg", "act", 1000, "g"),
+    "slide_force_n": Axis("slide_force_n", "slide_forces_n", "slide force", "N", "force", 1, "N"),
 }
 """Every co-design axis, by Morphology field; a sweep varies the stroke or one other."""

@@ -156,6 +156,19 @@ def test_total_mass_is_the_documented_one(spot_models):
     assert heavier.body(names.BASE_BODY).subtreemass[0] == pytest.approx(50.34 + 4 * 1.1)
 
 
+def test_slide_force_is_a_template_argument(spot_models):
+    # The slide's force limit (Morphology.slide_force_n) reaches the compiled actuators; the
+    # revolute drives keep the URDF's limits.
+    def slide_force_ranges(model):
+        return [tuple(model.actuator(f"{leg}_ext").forcerange) for leg in names.LEGS]
+
+    assert slide_force_ranges(spot_models[0.15]) == [(-500.0, 500.0)] * 4
+    stronger = compile_model(Morphology(0.15, slide_force_n=1200.0))
+    assert slide_force_ranges(stronger) == [(-1200.0, 1200.0)] * 4
+    np.testing.assert_array_equal(stronger.actuator_forcerange[[0, 1, 2]], spot_models[0.15].actuator_forcerange[[0, 1, 2]])
+    assert Morphology(0.15, slide_force_n=1200.0).name == "spot_stroke_150mm_force_1200N"
+
+
 def test_foot_radius_is_a_template_argument():
     model = compile_model(Morphology(0.0, foot_radius_m=0.05))
     for leg in names.LEGS:

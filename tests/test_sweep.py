@@ -168,7 +168,7 @@ def test_a_sweep_along_the_foot_radius_runs_end_to_end_through_the_report(tmp_pa
     assert list(status["run"]) == ["0.15-s0", "0.15-foot0.05-s0"] and set(status["state"]) == {"done"}
     wide = out / "runs" / "0.15-foot0.05-s0"
     record = json.loads((wide / "config.json").read_text())
-    assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.05, "actuator_mass_kg": 0.5}
+    assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.05, "actuator_mass_kg": 0.5, "slide_force_n": 500.0}
     # The body trained is the body asked for: its model's foot spheres have the radius.
     import mujoco
 
@@ -219,6 +219,11 @@ def test_sweep_toml_round_trips(tmp_path):
     assert [run_name(body, seed) for body, seed in feet.runs()] == ["0.15-foot0.03-s1", "0.15-s1"]
     masses = sweep_spec.from_dict({"strokes_m": [0.1], "actuator_masses_kg": [0.25, 1.0]}, "x")
     assert [run_name(b, s) for b, s in masses.runs()] == ["0.1-act0.25-s0", "0.1-act1-s0"]
+    forces = sweep_spec.from_dict({"strokes_m": [0.15], "slide_forces_n": [250, 500, 1000]}, "x")
+    assert forces.axis.field == "slide_force_n"
+    assert [run_name(b, s) for b, s in forces.runs()] == ["0.15-force250-s0", "0.15-s0", "0.15-force1000-s0"]
+    path.write_text(sweep_spec.to_toml(forces))
+    assert sweep_spec.load(path) == forces
     # A sweep written before bodies had more than a stroke reads as plain Spot's feet and actuators.
     assert sweep_spec.from_dict({"strokes_m": [0.0, 0.15]}, "x") == SweepSpec(strokes_m=(0.0, 0.15))
 
@@ -236,6 +241,8 @@ def test_sweep_toml_round_trips(tmp_path):
     ("strokes_m = [0.1]\nfoot_radii_m = ['big']", "'foot_radii_m' must be a list of numbers in m"),
     ("strokes_m = [0.0, 0.1]\nfoot_radii_m = [0.03, 0.05]", "varies strokes_m and foot_radii_m"),
     ("strokes_m = [0.0]\nactuator_masses_kg = [0.5, 1.0]", "counts only with a prismatic joint"),
+    ("strokes_m = [0.0]\nslide_forces_n = [250, 500]", "slide force counts only with a prismatic joint"),
+    ("strokes_m = [0.15]\nslide_forces_n = [20]", "slide force must be between 50 and 5000 N"),
 ])
 def test_bad_sweep_files_get_one_clear_error(tmp_path, text, message):
     path = tmp_path / "bad.toml"

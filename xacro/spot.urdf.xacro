@@ -12,15 +12,18 @@
                       > 0 adds a slide joint along each lower leg with range [0, stroke] (16 joints)
     foot_radius       radius of the sphere foot [m]
     actuator_mass     mass of each added linear actuator's stator [kg]; ignored when stroke = 0
+    slide_force       force limit of each added linear actuator [N]; ignored when stroke = 0
 -->
 <robot name="spot" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:arg name="stroke" default="0.0"/>
   <xacro:arg name="foot_radius" default="0.036"/>
   <xacro:arg name="actuator_mass" default="0.5"/>
+  <xacro:arg name="slide_force" default="500.0"/>
 
   <xacro:property name="stroke" value="${float('$(arg stroke)')}"/>
   <xacro:property name="foot_radius" value="${float('$(arg foot_radius)')}"/>
   <xacro:property name="actuator_mass" value="${float('$(arg actuator_mass)')}"/>
+  <xacro:property name="slide_effort" value="${float('$(arg slide_force)')}"/>
 
   <!-- Base: Menagerie's inertial, the simplified models' collision box. -->
   <xacro:property name="base_mass" value="32.86"/>
@@ -46,13 +49,13 @@
   <!--
     Effort limits: 45 N·m at the hips and 115 N·m at the knee (Spot's published actuator limits;
     the real knee limit varies with angle through its linkage, a constant is used here).
-    The added linear actuator: 500 N, about four times one leg's static share of the robot's weight.
+    The added linear actuator's force limit is the slide_force argument (morphbench's default 500 N,
+    about four times one leg's static share of the robot's weight).
     Velocity limits are documentation for URDF tools; MuJoCo does not enforce them.
   -->
   <xacro:property name="hip_effort" value="45"/>
   <xacro:property name="knee_effort" value="115"/>
   <xacro:property name="revolute_velocity" value="12"/>
-  <xacro:property name="slide_effort" value="500"/>
   <xacro:property name="slide_velocity" value="1.5"/>
 
   <!-- Passive joint damping and friction (frictionloss): zero. No public source measures Spot's;

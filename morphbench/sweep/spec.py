@@ -5,6 +5,7 @@ A sweep is written down as TOML (`sweeps/*.toml`, and `DIR/sweep.toml` once it h
     strokes_m = [0.0, 0.15]
     foot_radii_m = [0.036]      # the other co-design axes (`morphology.AXES`); plain Spot's value
     actuator_masses_kg = [0.5]  # when left out. A sweep varies the stroke or one other axis.
+    slide_forces_n = [500.0]
     seeds = [0, 1, 2]
     preset = "quick"            # the training recipe; [train.set] changes it for every run
     backend = "auto"
@@ -42,6 +43,7 @@ class SweepSpec:
     seeds: tuple[int, ...] = (0,)
     foot_radii_m: tuple[float, ...] = (PLAIN_SPOT.foot_radius_m,)
     actuator_masses_kg: tuple[float, ...] = (PLAIN_SPOT.actuator_mass_kg,)
+    slide_forces_n: tuple[float, ...] = (PLAIN_SPOT.slide_force_n,)
     preset: str = "quick"
     settings: tuple[tuple[str, Any], ...] = ()
     """`--set` changes to the preset, applied to every run."""
@@ -66,8 +68,9 @@ class SweepSpec:
         if len(varied) > 1:
             raise MorphbenchError(f"A sweep varies one body parameter (besides seeds), this one varies "
                                   f"{' and '.join(varied)}: run one sweep per parameter.")
-        if len(self.actuator_masses_kg) > 1 and self.strokes_m == (0.0,):
-            raise MorphbenchError("The actuator mass counts only with a prismatic joint: give a stroke above 0.")
+        for values, words in ((self.actuator_masses_kg, "actuator mass"), (self.slide_forces_n, "slide force")):
+            if len(values) > 1 and self.strokes_m == (0.0,):
+                raise MorphbenchError(f"The {words} counts only with a prismatic joint: give a stroke above 0.")
         if len(set(self.seeds)) != len(self.seeds) or any(s < 0 for s in self.seeds):
             raise MorphbenchError("Seeds must be distinct whole numbers, 0 or more.")
 
@@ -80,8 +83,8 @@ class SweepSpec:
         return next((a for a in AXES.values() if len(self.values(a)) > 1), AXES["stroke_m"])
 
     def bodies(self) -> list[Morphology]:
-        return [Morphology(stroke, foot, mass) for stroke in self.strokes_m for foot in self.foot_radii_m
-                for mass in self.actuator_masses_kg]
+        return [Morphology(stroke, foot, mass, force) for stroke in self.strokes_m for foot in self.foot_radii_m
+                for mass in self.actuator_masses_kg for force in self.slide_forces_n]
 
     def runs(self) -> list[tuple[Morphology, int]]:
         """(body, seed) pairs, seed-major: every body of seed 0 finishes before seed 1 starts,
