@@ -41,8 +41,8 @@ class ModelConfig:
 
     revolute_drive: JointDrive = JointDrive(kp=400.0, kv=20.0, armature=0.1)
     """MuJoCo Playground's Spot XML (`spot_mjx_feetonly.xml`) gains and armature for every revolute
-    joint, chosen over Menagerie's (kp 500, kv 40, no armature) because the armature stands for the
-    geared motors' reflected inertia; Playground's passive losses are not taken over (docs/model.md)."""
+    joint: not Menagerie's (kp 500, kv 40, no armature). The choice of one source and its effect on
+    the CoT are open (the fidelity issue; docs/model.md)."""
     slide_drive: JointDrive = JointDrive(kp=6000.0, kv=150.0, armature=1.0)
     """Stiff enough that one leg's static load (≈130 N) sags the slide by ≈2 cm."""
     timestep_s: float = 0.005

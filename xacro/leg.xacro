@@ -3,12 +3,12 @@
   One Spot leg: hip ab/adduction (hx), hip flexion (hy), knee (kn) and, when stroke > 0, a slide
   joint (ext) that pushes the foot out along the lower leg. Properties come from spot.urdf.xacro.
 
-  front = 1 for front legs, -1 for hind legs (negates the hip's x offset and its COM's x)
+  front = 1 for front legs, -1 for hind legs (negates the hip's x offset)
   left  = 1 for left legs, -1 for right legs (negates the y offsets and the COMs' y)
 -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:macro name="spot_leg" params="prefix front left">
-    <xacro:property name="hy_upper" value="${hy_upper_front_right if prefix == 'fr' else hy_upper_other}"/>
+    <xacro:property name="hy_upper" value="${hy_upper_left if left == 1 else hy_upper_right}"/>
     <xacro:property name="upper_leg_length" value="${sqrt(knee_offset_x**2 + knee_offset_z**2)}"/>
     <!-- the shank capsule stops short of the foot sphere so that only the foot touches flat ground -->
     <xacro:property name="shank_top_z" value="-0.015"/>
@@ -16,10 +16,9 @@
 
     <link name="${prefix}_hip">
       <inertial>
-        <origin xyz="${-front * 0.0054} ${left * 0.0128} 0" rpy="0 0 0"/>
+        <origin xyz="-0.0054 ${left * 0.0128} 0" rpy="0 0 0"/>
         <mass value="1.68"/>
-        <!-- Menagerie's principal moments (0.00227, 0.00211, 0.00181) lie along the link's z, x, y -->
-        <inertia ixx="0.00211" ixy="0" ixz="0" iyy="0.00181" iyz="0" izz="0.00227"/>
+        <inertia ixx="0.00227" ixy="0" ixz="0" iyy="0.00211" iyz="0" izz="0.00181"/>
       </inertial>
     </link>
     <joint name="${prefix}_hx" type="revolute">
@@ -59,8 +58,7 @@
       <inertial>
         <origin xyz="0.0023 0 -0.180" rpy="0 0 0"/>
         <mass value="${0.35 + (actuator_mass if stroke > 0 else 0.0)}"/>
-        <!-- Menagerie's principal moments (0.00405, 0.00400, 0.00015) lie along the link's y, x, z -->
-        <inertia ixx="0.00400" ixy="0" ixz="0" iyy="0.00405" iyz="0" izz="0.00015"/>
+        <inertia ixx="0.00405" ixy="0" ixz="0" iyy="0.00400" iyz="0" izz="0.00015"/>
       </inertial>
       <visual>
         <origin xyz="0 0 ${(shank_top_z + shank_bottom_z) / 2}" rpy="0 0 0"/>
@@ -104,17 +102,6 @@
         </visual>
         <collision name="${prefix}_foot">
           <geometry><sphere radius="${foot_radius}"/></geometry>
-        </collision>
-        <!-- The rod: from the foot centre up the leg to where the shank's shape ends at full
-             extension, so that no part of the extended leg passes through the terrain. -->
-        <xacro:property name="rod_length" value="${stroke + (shank_bottom_z - foot_offset_z)}"/>
-        <visual>
-          <origin xyz="0 0 ${rod_length / 2}" rpy="0 0 0"/>
-          <geometry><cylinder radius="${rod_radius}" length="${rod_length}"/></geometry>
-        </visual>
-        <collision name="${prefix}_rod">
-          <origin xyz="0 0 ${rod_length / 2}" rpy="0 0 0"/>
-          <geometry><cylinder radius="${rod_radius}" length="${rod_length}"/></geometry>
         </collision>
       </link>
       <joint name="${prefix}_ext" type="prismatic">

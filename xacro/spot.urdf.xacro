@@ -40,9 +40,8 @@
   <!-- Joint ranges. One knee upper limit for all four legs (the URDF's differ by < 0.02 rad). -->
   <xacro:property name="hx_limit" value="0.785398"/>
   <xacro:property name="hy_lower" value="-0.898845"/>
-  <!-- fr_hy alone stops earlier in the URDF (2.24506); the other three hy joints share 2.295108. -->
-  <xacro:property name="hy_upper_other" value="2.295108"/>
-  <xacro:property name="hy_upper_front_right" value="2.24506"/>
+  <xacro:property name="hy_upper_left" value="2.295108"/>
+  <xacro:property name="hy_upper_right" value="2.24506"/>
   <xacro:property name="kn_lower" value="-2.7929"/>
   <xacro:property name="kn_upper" value="-0.254801"/>
 
@@ -58,14 +57,12 @@
   <xacro:property name="revolute_velocity" value="12"/>
   <xacro:property name="slide_velocity" value="1.5"/>
 
-  <!-- Passive joint damping and friction (frictionloss): zero. No public source measures Spot's;
-       Menagerie's Spot has none, and Playground's XML values (damping 2, frictionloss 0.2) are a
-       tuning its own task overrides at run time (damping 1). The actuators would pay them, so an
-       unsourced loss would enter every CoT (docs/model.md: what the change did to the CoT). -->
-  <xacro:property name="revolute_damping" value="0.0"/>
-  <xacro:property name="revolute_friction" value="0.0"/>
-  <xacro:property name="slide_damping" value="0.0"/>
-  <xacro:property name="slide_friction" value="0.0"/>
+  <!-- Joint friction (frictionloss) and damping of the revolute joints: MuJoCo Playground's Spot
+       XML (Menagerie's Spot has none). Actuators pay them, so they enter the CoT: see docs/model.md. -->
+  <xacro:property name="revolute_damping" value="2.0"/>
+  <xacro:property name="revolute_friction" value="0.2"/>
+  <xacro:property name="slide_damping" value="10.0"/>
+  <xacro:property name="slide_friction" value="2.0"/>
 
   <!--
     The moving part of the prismatic joint: rod plus foot shell, carried by the foot link.
@@ -77,9 +74,6 @@
   <!-- Collision radii of the capsule legs. -->
   <xacro:property name="upper_leg_radius" value="0.04"/>
   <xacro:property name="lower_leg_radius" value="0.025"/>
-  <!-- The prismatic joint's rod (a 30 mm tube), thinner than the foot so that on flat ground only
-       the foot touches. -->
-  <xacro:property name="rod_radius" value="0.015"/>
 
   <xacro:include filename="leg.xacro"/>
 
