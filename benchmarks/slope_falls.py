@@ -1,9 +1,10 @@
 """Where and why policies fall on the evaluation's SmoothSlope pyramids.
 
 Runs the evaluation protocol's rollout (its commands, spawn and seed) and, for every run that
-fell, finds where the base was when it fell: on its start platform (the summit), on a face, or
-in a valley between two pyramids (within 0.4 m of a tile border, where the slope turns from
-down to up), and whether it was walking downhill or uphill there. Non-fallen runs give the
+fell, finds where the base was when it fell: on its start platform (the summit), at the
+summit's edge (within 0.5 m of the crease where the 0.4 rad faces begin), on a face, or in a
+valley between two pyramids (within 0.4 m of a tile border, where the slope turns from down to
+up), and whether it was walking downhill or uphill there. Non-fallen runs give the
 reference: their mean commanded speed against the fallen runs'.
 
     python benchmarks/slope_falls.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain smooth_slope]
@@ -20,6 +21,7 @@ from morphbench.evaluate import protocol
 from morphbench.train.policy import load_policy, read_run_config
 
 VALLEY_HALF_WIDTH_M = 0.4
+EDGE_HALF_WIDTH_M = 0.5
 
 
 def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> list[dict]:
@@ -42,14 +44,17 @@ def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: in
         # Outward from the summit is downhill on these pyramids (the platform is the top).
         outward = np.where(np.abs(offset) == distance, np.sign(offset), 0.0)
         downhill = float(velocity @ outward) > 0
-        if distance <= platform_half:
+        if distance <= platform_half - EDGE_HALF_WIDTH_M:
             zone = "platform"
+        elif distance <= platform_half + EDGE_HALF_WIDTH_M:
+            zone = "summit edge"
         elif distance >= half_tile - VALLEY_HALF_WIDTH_M:
             zone = "valley"
         else:
             zone = "face, downhill" if downhill else "face, uphill"
         command = data["command"][max(end - 1, 0), run]
         rows.append({"run": run, "fell": bool(fell_at.size), "time_s": (end + 1) * data["dt"], "zone": zone,
+                     "distance_m": distance,
                      "command_speed_mps": float(np.hypot(command[0], command[1])),
                      "command_yaw_radps": float(command[2])})
     return rows
@@ -61,16 +66,18 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrain", default="smooth_slope")
     args = parser.parse_args()
-    zones = ("platform", "face, downhill", "face, uphill", "valley")
-    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | commanded speed: fell / stood |")
-    print("| --- | --- | " + " | ".join("---" for _ in zones) + " | --- | --- |")
+    zones = ("platform", "summit edge", "face, downhill", "face, uphill", "valley")
+    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | distance from the summit's centre at the falls | commanded speed: fell / stood |")
+    print("| --- | --- | " + " | ".join("---" for _ in zones) + " | --- | --- | --- |")
     for run_dir in args.runs_dirs:
         rows = falls(run_dir, args.terrain, args.runs)
         fell = [r for r in rows if r["fell"]]
         stood = [r for r in rows if not r["fell"]]
         counts = " | ".join(str(sum(r["zone"] == z for r in fell)) for z in zones)
+        distances = " ".join(f"{r['distance_m']:.1f}" for r in fell) or "–"
         mean = lambda rs, key: f"{np.mean([r[key] for r in rs]):.2f}" if rs else "–"  # noqa: E731
         print(f"| {run_dir} | {len(fell)} of {len(rows)} | {counts} | {mean(fell, 'time_s')} s | "
+              f"{distances} m | "
               f"{mean(fell, 'command_speed_mps')} / {mean(stood, 'command_speed_mps')} m/s |")
 
 
