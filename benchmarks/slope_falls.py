@@ -36,9 +36,9 @@ def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: in
     for run in range(runs):
         fell_at = np.flatnonzero(data["fell"][:, run])
         end = int(fell_at[0]) if fell_at.size else data["fell"].shape[0] - 1
-        # The step before the fall: the base still where it lost its footing.
-        xy = data["qpos"][max(end - 1, 0), run, :2]
-        velocity = data["qvel"][max(end - 1, 0), run, :2]
+        before = max(end - 1, 0)  # the step before the fall: the base still where it lost its footing
+        xy = data["qpos"][before, run, :2]
+        velocity = data["qvel"][before, run, :2]
         offset = xy - centres[np.argmin(np.max(np.abs(centres - xy), axis=1))]
         distance = float(np.max(np.abs(offset)))
         # Outward from the summit is downhill on these pyramids (the platform is the top).
@@ -52,7 +52,7 @@ def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: in
             zone = "valley"
         else:
             zone = "face, downhill" if downhill else "face, uphill"
-        command = data["command"][max(end - 1, 0), run]
+        command = data["command"][before, run]
         rows.append({"run": run, "fell": bool(fell_at.size), "time_s": (end + 1) * data["dt"], "zone": zone,
                      "distance_m": distance,
                      "command_speed_mps": float(np.hypot(command[0], command[1])),

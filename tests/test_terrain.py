@@ -89,13 +89,12 @@ def test_rough_slope_perturbation_range_at_evaluation():
 def test_random_obstacle_heights_sizes_pits_and_cover_at_evaluation():
     params = gen.eval_params("random_obstacles")
     heights = gen.generate_tile(params, 5)
-    blocks = _outside_platform(heights)
-    blocks = blocks[blocks != 0]
+    outside = _outside_platform(heights)
+    blocks = outside[outside != 0]
     assert np.abs(blocks).min() >= 0.05 - 1e-9 and np.abs(blocks).max() <= 0.35 + 1e-9
     assert blocks.max() > 0.3 and blocks.min() < -0.3  # blocks and pits both reach the maximum
     # About half the tile outside the platform is covered, as legged_gym's obstacles cover it, and
     # pits and raised blocks each take a fair part of it.
-    outside = _outside_platform(heights)
     assert 0.4 <= np.mean(outside != 0) <= 0.6
     assert 0.3 <= np.mean(outside < 0) / np.mean(outside != 0) <= 0.7
     # Each block has its own random height, so the vertices of one height are one block's
@@ -106,6 +105,7 @@ def test_random_obstacle_heights_sizes_pits_and_cover_at_evaluation():
         extents += [(np.ptp(rows) + 1) * RES, (np.ptp(cols) + 1) * RES]
     assert max(extents) <= 0.8 + 1e-9
     assert max(extents) >= 0.6
+    assert 0.2 <= float(np.median(extents)) <= 0.6  # sides uniform in [0.1, 0.8], some hidden
     assert np.all(heights[GEOMETRY.distance_from_centre() <= GEOMETRY.platform_m / 2] == 0)
 
 

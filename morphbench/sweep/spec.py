@@ -23,6 +23,7 @@ A sweep is written down as TOML (`sweeps/*.toml`, and `DIR/sweep.toml` once it h
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import tomllib
 from pathlib import Path
@@ -83,8 +84,8 @@ class SweepSpec:
         return next((a for a in AXES.values() if len(self.values(a)) > 1), AXES["stroke_m"])
 
     def bodies(self) -> list[Morphology]:
-        return [Morphology(stroke, foot, mass, force) for stroke in self.strokes_m for foot in self.foot_radii_m
-                for mass in self.actuator_masses_kg for force in self.slide_forces_n]
+        # Every combination of the axes' values, stroke outermost (AXES order); only one axis varies.
+        return [Morphology(**dict(zip(AXES, values))) for values in itertools.product(*map(self.values, AXES.values()))]
 
     def runs(self) -> list[tuple[Morphology, int]]:
         """(body, seed) pairs, seed-major: every body of seed 0 finishes before seed 1 starts,
