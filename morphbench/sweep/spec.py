@@ -120,8 +120,8 @@ def parse_list(text: str, what: str, kind: type) -> tuple:
     if not parts:
         raise MorphbenchError(f"--{what} is empty.")
     if kind is int:
-        return tuple(validate.seed(v, f"each of --{what}") for v in parts)
-    return tuple(validate.number(v, f"each of --{what}") for v in parts)
+        return tuple(validate.seed(v, f"--{what} entry") for v in parts)
+    return tuple(validate.number(v, f"--{what} entry") for v in parts)
 
 
 _KIND_NAMES = {int: "whole number", float: "number", str: "string"}
@@ -169,13 +169,13 @@ def from_dict(data: dict, where: str) -> SweepSpec:
     )
     from morphbench import validate
 
-    others = {axis.sweep_key: tuple(validate.number(v, f"{where}: each of {axis.sweep_key}")
+    others = {axis.sweep_key: tuple(validate.number(v, f"{axis.sweep_key} entry in {where}")
                                     for v in data[axis.sweep_key])
               for axis in AXES.values() if axis.field != "stroke_m" and axis.sweep_key in data}
     return SweepSpec(
-        strokes_m=tuple(validate.number(s, f"{where}: each of strokes_m") for s in strokes),
+        strokes_m=tuple(validate.number(s, f"strokes_m entry in {where}") for s in strokes),
         **others,
-        seeds=tuple(validate.seed(s, f"{where}: each of seeds") for s in seeds),
+        seeds=tuple(validate.seed(s, f"seeds entry in {where}") for s in seeds),
         preset=_typed(data, "preset", str, "quick", where),
         settings=tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in _flat(settings).items())),
         backend=_typed(data, "backend", str, "auto", where),
