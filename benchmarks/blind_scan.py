@@ -17,7 +17,7 @@ from harness import run
 
 import morphbench.evaluate.protocol as protocol
 from morphbench.terrain.scan import ScanGrid
-from morphbench.train.policy import load_policy, read_run_config
+from morphbench.train.policy import read_run_config
 
 SCAN = ScanGrid()
 CENTRE = (SCAN.points_forward // 2) * SCAN.points_sideways + SCAN.points_sideways // 2
@@ -45,10 +45,9 @@ def main() -> None:
         if out.exists():
             shutil.rmtree(out)
         shutil.copytree(args.run_dir, out, ignore=shutil.ignore_patterns("tensorboard", "eval"))
-        wrap = blinded if mode == "blind" else (lambda policy: policy)
-        protocol.load_policy = lambda run_dir, which, _wrap=wrap: _wrap(load_policy(run_dir, which))
         print(mode, flush=True)
-        protocol.evaluate(out, tuple(args.terrains.split(",")), runs=args.runs)
+        protocol.evaluate(out, tuple(args.terrains.split(",")), runs=args.runs,
+                          adapt_policy=blinded if mode == "blind" else None)
 
 
 if __name__ == "__main__":

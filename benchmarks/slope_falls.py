@@ -1,11 +1,11 @@
-"""Where and why policies fall on the evaluation's SmoothSlope pyramids.
+"""Where policies fall on the evaluation's SmoothSlope pyramids, judged by their feet.
 
 Runs the evaluation protocol's rollout (its commands, spawn and seed) and, for every run that
-fell, finds where the base was when it fell: on its start platform (the summit), at the
-summit's edge (within 0.5 m of the crease where the 0.4 rad faces begin), on a face, or in a
-valley between two pyramids (within 0.4 m of a tile border, where the slope turns from down to
-up), and whether it was walking downhill or uphill there. Non-fallen runs give the
-reference: their mean commanded speed against the fallen runs'.
+fell, looks at the four feet one step before the fall, measured from the centre of the pyramid
+under the base: all four on the flat summit platform, straddling the crease (some on the platform,
+some on a 0.4 rad face), all on a face (walking downhill or uphill), or in a valley between two
+pyramids (the base within 0.4 m of a tile border). Non-fallen runs give the reference: their mean
+commanded speed against the fallen runs'.
 
     python benchmarks/slope_falls.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain smooth_slope]
 """
@@ -21,7 +21,7 @@ from morphbench.evaluate import protocol
 from morphbench.train.policy import load_policy, read_run_config
 
 VALLEY_HALF_WIDTH_M = 0.4
-EDGE_HALF_WIDTH_M = 0.5
+ZONES = ("platform", "crease", "face, downhill", "face, uphill", "valley")
 
 
 def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> list[dict]:
@@ -36,25 +36,28 @@ def falls(run_dir: str, kind: str, runs: int, duration_s: float = 20.0, seed: in
     for run in range(runs):
         fell_at = np.flatnonzero(data["fell"][:, run])
         end = int(fell_at[0]) if fell_at.size else data["fell"].shape[0] - 1
-        before = max(end - 1, 0)  # the step before the fall: the base still where it lost its footing
+        before = max(end - 1, 0)  # the step before the fall: the feet still where it lost its footing
         xy = data["qpos"][before, run, :2]
-        velocity = data["qvel"][before, run, :2]
-        offset = xy - centres[np.argmin(np.max(np.abs(centres - xy), axis=1))]
+        centre = centres[np.argmin(np.max(np.abs(centres - xy), axis=1))]
+        offset = xy - centre
         distance = float(np.max(np.abs(offset)))
+        # Pyramids: the distance that sets the height is the larger of |dx| and |dy|.
+        feet = np.max(np.abs(data["foot_pos"][before, run, :, :2] - centre), axis=1)
+        on_platform = int(np.sum(feet <= platform_half))
         # Outward from the summit is downhill on these pyramids (the platform is the top).
         outward = np.where(np.abs(offset) == distance, np.sign(offset), 0.0)
-        downhill = float(velocity @ outward) > 0
-        if distance <= platform_half - EDGE_HALF_WIDTH_M:
-            zone = "platform"
-        elif distance <= platform_half + EDGE_HALF_WIDTH_M:
-            zone = "summit edge"
-        elif distance >= half_tile - VALLEY_HALF_WIDTH_M:
+        downhill = float(data["qvel"][before, run, :2] @ outward) > 0
+        if distance >= half_tile - VALLEY_HALF_WIDTH_M:
             zone = "valley"
+        elif on_platform == 4:
+            zone = "platform"
+        elif on_platform > 0:
+            zone = "crease"
         else:
             zone = "face, downhill" if downhill else "face, uphill"
         command = data["command"][before, run]
         rows.append({"run": run, "fell": bool(fell_at.size), "time_s": (end + 1) * data["dt"], "zone": zone,
-                     "distance_m": distance,
+                     "distance_m": distance, "feet_on_platform": on_platform,
                      "command_speed_mps": float(np.hypot(command[0], command[1])),
                      "command_yaw_radps": float(command[2])})
     return rows
@@ -66,8 +69,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrain", default="smooth_slope")
     args = parser.parse_args()
-    zones = ("platform", "summit edge", "face, downhill", "face, uphill", "valley")
-    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | distance from the summit's centre at the falls | commanded speed: fell / stood |")
+    zones = ZONES
+    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | base's distance from the summit's centre at the falls | commanded speed: fell / stood |")
     print("| --- | --- | " + " | ".join("---" for _ in zones) + " | --- | --- | --- |")
     for run_dir in args.runs_dirs:
         rows = falls(run_dir, args.terrain, args.runs)

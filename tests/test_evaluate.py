@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 
+import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 import pytest
@@ -82,6 +84,26 @@ def test_same_seed_same_cot(smoke_run, evaluated):
     cot, _ = evaluated
     evaluate(smoke_run, ("flat", "stairs_up"), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None)
     pd.testing.assert_frame_equal(pd.read_csv(smoke_run / "eval" / "cot.csv"), cot)
+
+
+def test_an_adapted_policy_is_the_one_evaluated(smoke_run, evaluated, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(smoke_run, copy, ignore=shutil.ignore_patterns("eval"))
+    seen = []
+
+    def hold_the_home_pose(policy):
+        def act(obs):
+            seen.append(obs.shape)
+            return jnp.zeros((obs.shape[0], 16))
+        return act
+
+    evaluate(copy, ("flat",), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None,
+             adapt_policy=hold_the_home_pose)
+    cot = pd.read_csv(copy / "eval" / "cot.csv")
+    assert seen == [(2, 291)] * 100  # every control step of both runs went through the wrapper
+    assert (cot["mean_speed_mps"] < 0.05).all() and not cot["fell"].any()
+    trained = evaluated[0][evaluated[0]["terrain"] == "flat"]
+    assert not np.allclose(cot["mean_speed_mps"], trained["mean_speed_mps"])
 
 
 def test_unknown_terrains_and_runs_without_a_policy_are_clear_errors(smoke_run, tmp_path, capsys):

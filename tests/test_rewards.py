@@ -115,6 +115,27 @@ def test_observation_noise_stays_within_its_amplitude_and_switches_off():
     np.testing.assert_array_equal(assemble(quiet, values, keys[0]), np.zeros(279))
 
 
+def test_scan_offset_noise_moves_the_whole_scan_by_one_bounded_draw():
+    plain = apply_overrides(TaskConfig(), {"noise.height_m": 0.0})
+    shifted = apply_overrides(plain, {"noise.height_offset_m": 0.1})
+    parts, plain_parts = observation_parts(12, shifted), observation_parts(12, plain)
+    values = {p.name: jnp.full(p.size, 0.02) for p in parts}
+    heights = part_slices(parts)["heights"]
+    keys = jax.random.split(jax.random.PRNGKey(1), 200)
+    samples = np.stack([assemble(parts, values, k) for k in keys])
+    unshifted = np.asarray(assemble(plain_parts, values, keys[0]))
+    scan = samples[:, heights]
+    # One offset per draw: every point moves together, within ±0.1 m (× the scale of 5).
+    np.testing.assert_allclose(scan, np.broadcast_to(scan[:, :1], scan.shape), atol=1e-6)
+    offsets = scan[:, 0] - unshifted[heights][0]
+    assert np.abs(offsets).max() <= 0.5 + 1e-5 and np.abs(offsets).max() > 0.45
+    assert abs(offsets.mean()) < 0.06  # centred on the truth (200 draws of U[−0.5, 0.5])
+    # The other parts keep their own noise, drawn as without the offset.
+    np.testing.assert_array_equal(samples[0, :heights.start], unshifted[:heights.start])
+    quiet = apply_overrides(shifted, {"noise.enabled": False})
+    assert all(p.offset_noise == 0 for p in observation_parts(12, quiet))
+
+
 def test_unknown_override_is_a_clear_error():
     with pytest.raises(MorphbenchError, match="Unknown setting 'noise.loud'"):
         apply_overrides(TaskConfig(), {"noise.loud": True})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import shutil
@@ -138,6 +139,23 @@ def test_the_recipe_is_the_same_for_both_strokes_apart_from_sizes():
     assert recipe_hash(config) == recipe_hash(resolve_config("smoke"))
     for change in ({"ppo.entropy_cost": 0.02}, {"iterations": 7}, {"task.rewards.torques": 0.0}):
         assert recipe_hash(resolve_config("smoke", change)) != recipe_hash(config)
+
+
+def test_scan_weights_can_start_at_zero_and_nothing_else_changes():
+    config = resolve_config("smoke")
+    env = wrap_for_training(make_env(0.0, config.terrain, "mujoco", 0, **dict(config.task_overrides)))
+    random_start = Learner(env, config.ppo).init(0).params
+    zero_config = dataclasses.replace(config.ppo, scan_weights_start_at_zero=True)
+    zero_start = Learner(env, zero_config).init(0).params
+    scan = env.observation_slices["heights"]
+    assert scan == slice(48, 279)
+    for random_net, zero_net in ((random_start.policy, zero_start.policy), (random_start.value, zero_start.value)):
+        first, first_zero = (np.asarray(n["params"]["hidden_0"]["kernel"]) for n in (random_net, zero_net))
+        assert np.all(first_zero[scan] == 0) and np.all(first[scan] != 0)
+        np.testing.assert_array_equal(first_zero[:scan.start], first[:scan.start])  # same draw elsewhere
+        for name in ("hidden_1", "hidden_2"):
+            np.testing.assert_array_equal(zero_net["params"][name]["kernel"], random_net["params"][name]["kernel"])
+    assert recipe_hash(dataclasses.replace(config, ppo=zero_config)) != recipe_hash(config)
 
 
 def test_missing_and_corrupt_checkpoints_are_clear_errors(smoke_run, tmp_path, capsys):

@@ -55,6 +55,10 @@ class NoiseConfig:
     gravity: float = 0.05
     """On the unit gravity vector in the base frame."""
     height_m: float = 0.1
+    height_offset_m: float = 0.0
+    """One offset added to every point of the height scan, drawn every step: the scan's level is
+    then no exact height sensor. On a plane, where every point reads the base height, a policy
+    trained without it fell when its whole scan read 5 mm too high (docs/learning.md)."""
 
 
 @dataclasses.dataclass(frozen=True)

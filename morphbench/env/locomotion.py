@@ -76,6 +76,11 @@ class LocomotionEnv(Env):
         return observation_size(self._parts)
 
     @property
+    def observation_slices(self) -> dict[str, slice]:
+        """Where each named part sits in the observation vector ('heights', 'joint_pos', ...)."""
+        return part_slices(self._parts)
+
+    @property
     def action_size(self) -> int:
         return self.layout.nu
 

@@ -33,6 +33,8 @@ class ObservationPart:
     """Multiplies the (noisy) value."""
     noise: float
     """Uniform noise amplitude in the part's units, before scaling (0: noise-free)."""
+    offset_noise: float = 0.0
+    """Amplitude of one uniform offset shared by all the part's elements, drawn every step (0: none)."""
 
 
 def observation_parts(num_joints: int, config: TaskConfig) -> tuple[ObservationPart, ...]:
@@ -48,8 +50,10 @@ def observation_parts(num_joints: int, config: TaskConfig) -> tuple[ObservationP
         ("base_ang_vel", 3, noise.ang_vel_radps),
         ("heights", ScanGrid().size, noise.height_m),
     )
+    offsets = {"heights": noise.height_offset_m}
     return tuple(
-        ObservationPart(name, size, scales[name], amplitude if noise.enabled else 0.0)
+        ObservationPart(name, size, scales[name], amplitude if noise.enabled else 0.0,
+                        offsets.get(name, 0.0) if noise.enabled else 0.0)
         for name, size, amplitude in sizes_and_noise
     )
 
@@ -75,5 +79,9 @@ def assemble(parts: tuple[ObservationPart, ...], values: dict[str, jax.Array], r
         value = jnp.reshape(values[part.name], (part.size,))
         if part.noise > 0:
             value = value + part.noise * jax.random.uniform(key, (part.size,), minval=-1.0, maxval=1.0)
+        if part.offset_noise > 0:
+            # fold_in: the per-element draw above stays what it was without an offset.
+            offset_key = jax.random.fold_in(key, 1)
+            value = value + part.offset_noise * jax.random.uniform(offset_key, (), minval=-1.0, maxval=1.0)
         pieces.append(part.scale * value)
     return jnp.concatenate(pieces)

@@ -102,7 +102,7 @@ def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, du
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
     layout = env.layout
-    log = {k: [] for k in ("qpos", "qvel", "force", "fell", "command", "base_height")}
+    log = {k: [] for k in ("qpos", "qvel", "force", "foot_pos", "fell", "command", "base_height")}
     for t in range(steps):
         if t == steps // 2:
             state = env.set_command(state, jnp.asarray(commands[:, 1]))
@@ -112,6 +112,7 @@ def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, du
         log["qpos"].append(physics.qpos)
         log["qvel"].append(physics.qvel)
         log["force"].append(physics.sensordata[:, layout.actuator_force_adr])
+        log["foot_pos"].append(physics.sensordata[:, layout.foot_pos_adr])  # [runs, 4, 3], world frame
         # A fall is a termination; the time limit (a truncation) is not.
         log["fell"].append((np.asarray(state.done) > 0) & (np.asarray(state.info["truncation"]) == 0))
         log["command"].append(command)
@@ -162,13 +163,18 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
 
 def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
              duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
-             print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
-    """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet."""
+             print_fn: Callable[[str], None] = functools.partial(print, flush=True),
+             adapt_policy: Callable[[Callable], Callable] | None = None) -> Path:
+    """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet.
+    adapt_policy wraps the loaded policy, for analyses that change what it sees
+    (benchmarks/blind_scan.py)."""
     run_dir = Path(run_dir)
     record = read_run_config(run_dir)
     checked = Protocol(",".join(terrains), runs, duration_s, seed, which).checked()
     runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
     policy = load_policy(run_dir, which)
+    if adapt_policy is not None:
+        policy = adapt_policy(policy)
     morphology = rundir.morphology(record)
     task = run_task(record)
     cot_rows, tracking = [], []

@@ -47,6 +47,10 @@ class PPOConfig:
     value_hidden_layers: tuple[int, ...] = (512, 256, 128)
     activation: str = "elu"
     normalize_observations: bool = True
+    scan_weights_start_at_zero: bool = False
+    """Both networks' first-layer weights from the height scan start at zero instead of random.
+    Trained on a plane, every scan point reads the same, so only the sum of those weights ever
+    learns; the rest stay random and answer any terrain with noise (docs/learning.md)."""
     # No initial-std setting: Brax's tanh-normal policy takes its spread from the network's output
     # (softplus + 0.001), about 0.69 before the tanh at the start; the entropy cost is what
     # narrows or holds it (docs/learning.md).

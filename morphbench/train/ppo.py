@@ -62,13 +62,26 @@ def make_optimizer(config: PPOConfig) -> optax.GradientTransformation:
     )
 
 
-def initial_training_state(network, optimizer, observation_size: int, seed: int) -> TrainingState:
+def _without_inputs(network_params, inputs: slice):
+    """The network's parameters with the first layer's weights from `inputs` set to zero."""
+    layers = network_params["params"]
+    first = layers["hidden_0"]
+    first = {**first, "kernel": first["kernel"].at[inputs].set(0.0)}
+    return {**network_params, "params": {**layers, "hidden_0": first}}
+
+
+def initial_training_state(network, optimizer, observation_size: int, seed: int,
+                           zero_inputs: slice | None = None) -> TrainingState:
+    """zero_inputs: observation entries whose first-layer weights start at zero in both networks."""
     key = jax.random.PRNGKey(seed)
     key, policy_key, value_key = jax.random.split(key, 3)
     params = ppo_losses.PPONetworkParams(
         policy=network.policy_network.init(policy_key),
         value=network.value_network.init(value_key),
     )
+    if zero_inputs is not None:
+        params = ppo_losses.PPONetworkParams(policy=_without_inputs(params.policy, zero_inputs),
+                                             value=_without_inputs(params.value, zero_inputs))
     normalizer = running_statistics.init_state(specs.Array((observation_size,), jnp.float32))
     return TrainingState(optimizer.init(params), params, normalizer,
                          jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), key)
@@ -103,7 +116,8 @@ class Learner:
         self.reset_envs = lambda key: (reset(jax.random.split(key, config.num_envs)), jnp.zeros(config.num_envs))
 
     def init(self, seed: int) -> TrainingState:
-        return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed)
+        scan = self.env.observation_slices["heights"] if self.config.scan_weights_start_at_zero else None
+        return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed, scan)
 
     def policy_params(self, state: TrainingState):
         return policy_params(state)
