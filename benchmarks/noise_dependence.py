@@ -1,0 +1,52 @@
+"""Does a policy need its training noise? The protocol's Flat rollout (noise off, as every
+evaluation), then the same with the run's observation noise back on, then with only the height
+scan's offset noise on, then with every noise but that offset.
+
+    python benchmarks/noise_dependence.py RUN_DIR [RUN_DIR ...] [--runs 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from harness import run
+from morphbench import rundir
+from morphbench.evaluate import protocol
+from morphbench.train.policy import load_policy, read_run_config
+
+OTHER_NOISE = ("joint_pos_rad", "joint_vel_radps", "lin_vel_mps", "ang_vel_radps", "gravity")
+CASES = (
+    ("the protocol (noise off)", {}),
+    ("training noise on", {"noise.enabled": True}),
+    ("scan-offset noise alone", {"noise.enabled": True, "noise.height_m": 0.0,
+                                 **{f"noise.{name}": 0.0 for name in OTHER_NOISE}}),
+    ("every noise but the scan offset", {"noise.enabled": True, "noise.height_offset_m": 0.0}),
+)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
+    parser.add_argument("--runs", type=int, default=8)
+    args = parser.parse_args()
+    for run_dir in args.run_dirs:
+        read_run_config(run_dir)  # a clear error before any rollout
+    print("| run | observation | fell | mean planar speed | base height, first 5 s |")
+    print("| --- | --- | --- | --- | --- |")
+    for run_dir in args.run_dirs:
+        record = read_run_config(run_dir)
+        policy, body = load_policy(run_dir, "latest"), rundir.morphology(record)
+        protocol_task = dict(protocol.run_task(record))
+        for label, change in CASES:
+            task = tuple(sorted({**protocol_task, **change}.items()))
+            data = protocol.rollout(policy, body, "flat", args.runs, 20.0, 0, task)
+            fell = int(data["fell"].any(axis=0).sum())
+            speed = np.hypot(data["qvel"][..., 0], data["qvel"][..., 1]).mean()
+            height = data["base_height"][: int(5.0 / data["dt"])].mean()
+            print(f"| {run_dir} | {label} | {fell} of {args.runs} | {speed:.2f} m/s | {height:.3f} m |", flush=True)
+
+
+if __name__ == "__main__":
+    run(main)
