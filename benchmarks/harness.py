@@ -1,4 +1,5 @@
-"""What the benchmark scripts share: timing a jitted call, a preset's learner, and one-sentence errors.
+"""What the benchmark scripts share: timing a jitted call, a preset's learner, a rollout's summary,
+and one-sentence errors.
 
 The scripts run as `python benchmarks/NAME.py`, which puts this folder on the import path.
 """
@@ -10,6 +11,7 @@ import time
 from typing import Callable
 
 import jax
+import numpy as np
 
 from morphbench.env import wrap_for_training
 from morphbench.errors import MorphbenchError
@@ -29,6 +31,17 @@ def preset_learner(env, ppo):
     """The learner a training of `ppo` would build on `env`, its initial state (seed 0) and reset robots."""
     learner = Learner(wrap_for_training(env), ppo)
     return learner, learner.init(0), learner.reset_envs(jax.random.PRNGKey(1))
+
+
+def rollout_summary(data: dict) -> dict:
+    """Of a `protocol.rollout`: runs fallen, mean time to the fall (or the end) [s], the base's mean
+    height over the first 5 s [m] and the mean planar speed [m/s]."""
+    fell = data["fell"].any(axis=0)
+    steps, runs = data["fell"].shape
+    ends = [(np.flatnonzero(data["fell"][:, r])[0] + 1 if fell[r] else steps) * data["dt"] for r in range(runs)]
+    return {"fell": int(fell.sum()), "runs": runs, "mean_end_s": float(np.mean(ends)),
+            "base_height_m": float(data["base_height"][: int(5.0 / data["dt"])].mean()),
+            "speed_mps": float(np.hypot(data["qvel"][..., 0], data["qvel"][..., 1]).mean())}
 
 
 def run(main: Callable[[], None]) -> None:

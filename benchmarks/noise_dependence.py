@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
-from harness import run
+from harness import rollout_summary, run
 from morphbench import rundir
 from morphbench.evaluate import protocol
+from morphbench.evaluate.settings import Protocol
 from morphbench.train.policy import load_policy, read_run_config
 
 OTHER_NOISE = ("joint_pos_rad", "joint_vel_radps", "lin_vel_mps", "ang_vel_radps", "gravity")
@@ -31,22 +30,18 @@ def main() -> None:
     parser.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
     parser.add_argument("--runs", type=int, default=8)
     args = parser.parse_args()
-    for run_dir in args.run_dirs:
-        read_run_config(run_dir)  # a clear error before any rollout
+    runs = Protocol(runs=args.runs).checked().runs
+    records = {run_dir: read_run_config(run_dir) for run_dir in args.run_dirs}  # clear errors before any rollout
     print("| run | observation | fell | mean planar speed | base height, first 5 s |")
     print("| --- | --- | --- | --- | --- |")
-    for run_dir in args.run_dirs:
-        record = read_run_config(run_dir)
+    for run_dir, record in records.items():
         policy, body = load_policy(run_dir, "latest"), rundir.morphology(record)
         protocol_task = dict(protocol.run_task(record))
         for label, change in CASES:
             task = tuple(sorted({**protocol_task, **change}.items()))
-            data = protocol.rollout(policy, body, "flat", args.runs, 20.0, 0, task)
-            fell = int(data["fell"].any(axis=0).sum())
-            speed = np.hypot(data["qvel"][..., 0], data["qvel"][..., 1]).mean()
-            height = data["base_height"][: int(5.0 / data["dt"])].mean()
-            print(f"| {run_dir} | {label} | {fell} of {args.runs} | {speed:.2f} m/s | {height:.3f} m |", flush=True)
-
+            row = rollout_summary(protocol.rollout(policy, body, "flat", runs, 20.0, 0, task))
+            print(f"| {run_dir} | {label} | {row['fell']} of {runs} | {row['speed_mps']:.2f} m/s | "
+                  f"{row['base_height_m']:.3f} m |", flush=True)
 
 if __name__ == "__main__":
     run(main)

@@ -16,8 +16,10 @@ import argparse
 
 import numpy as np
 
+from harness import run
 from morphbench import rundir
 from morphbench.evaluate import protocol
+from morphbench.evaluate.settings import Protocol
 from morphbench.train.policy import load_policy, read_run_config
 
 VALLEY_HALF_WIDTH_M = 0.4
@@ -69,14 +71,16 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrain", default="smooth_slope")
     args = parser.parse_args()
-    zones = ZONES
-    print(f"| run | fell | {' | '.join(zones)} | mean time of the falls | base's distance from the summit's centre at the falls | commanded speed: fell / stood |")
-    print("| --- | --- | " + " | ".join("---" for _ in zones) + " | --- | --- | --- |")
+    runs = Protocol(args.terrain, args.runs).checked().runs
     for run_dir in args.runs_dirs:
-        rows = falls(run_dir, args.terrain, args.runs)
+        read_run_config(run_dir)  # a clear error before any rollout
+    print(f"| run | fell | {' | '.join(ZONES)} | mean time of the falls | base's distance from the summit's centre at the falls | commanded speed: fell / stood |")
+    print("| --- | --- | " + " | ".join("---" for _ in ZONES) + " | --- | --- | --- |")
+    for run_dir in args.runs_dirs:
+        rows = falls(run_dir, args.terrain, runs)
         fell = [r for r in rows if r["fell"]]
         stood = [r for r in rows if not r["fell"]]
-        counts = " | ".join(str(sum(r["zone"] == z for r in fell)) for z in zones)
+        counts = " | ".join(str(sum(r["zone"] == z for r in fell)) for z in ZONES)
         distances = " ".join(f"{r['distance_m']:.1f}" for r in fell) or "–"
         mean = lambda rs, key: f"{np.mean([r[key] for r in rs]):.2f}" if rs else "–"  # noqa: E731
         print(f"| {run_dir} | {len(fell)} of {len(rows)} | {counts} | {mean(fell, 'time_s')} s | "
@@ -85,4 +89,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run(main)
