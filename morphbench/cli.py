@@ -11,7 +11,14 @@ from typing import Sequence
 import numpy as np
 
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.settings import MAX_VIDEO_S, MAX_WALK_ROBOTS, WALK_ROBOTS, WALK_SEED, Protocol
+from morphbench.evaluate.settings import (
+    MAX_VIDEO_S,
+    MAX_WALK_ROBOTS,
+    POLICY_ACTIONS,
+    WALK_ROBOTS,
+    WALK_SEED,
+    Protocol,
+)
 from morphbench.files import probe_writable, write_atomically
 from morphbench import validate
 from morphbench.morphology import AXES, MAX_STROKE_M, PLAIN_SPOT, Morphology
@@ -152,7 +159,7 @@ def _command_evaluate(args: argparse.Namespace) -> None:
     terrains = parse_terrains(args.terrains)
     # evaluate() checks the protocol's ranges (Protocol.checked) before it loads the policy.
     evaluate(run_dir, terrains, validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
-             validate.seed(args.seed), args.checkpoint)
+             validate.seed(args.seed), args.checkpoint, action=args.policy_action)
 
 
 def _command_play(args: argparse.Namespace) -> None:
@@ -180,13 +187,19 @@ def _command_play(args: argparse.Namespace) -> None:
         print(f"wrote {snapshots}")
 
 
+def _add_policy_action(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--policy-action", default=Protocol.action, choices=POLICY_ACTIONS,
+                         help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before "
+                              f"the squash, Brax's mode (default {Protocol.action})")
+
+
 def _command_walk(args: argparse.Namespace) -> int:
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     robots = validate.count(args.robots, "number of robots", 1, MAX_WALK_ROBOTS)
     seed = validate.seed(args.seed)
     from morphbench.evaluate.walk import format_results, walk_benchmark, write_results
 
-    summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed)
+    summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed, action=args.policy_action)
     print(format_results(summary))
     print(f"wrote {write_results(run_dir, summary)}")
     return 0 if summary["met"] else 1
@@ -339,6 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help=f"seed of commands, headings and terrains (default {protocol.seed})")
     evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=("latest", "best"),
                           help=f"which policy (default {protocol.checkpoint})")
+    _add_policy_action(evaluate)
     evaluate.set_defaults(handler=_command_evaluate)
 
     play = commands.add_parser(
@@ -370,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--seed", default=str(WALK_SEED), metavar="N",
                       help=f"seed of spawn points and headings (default {WALK_SEED})")
     walk.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    _add_policy_action(walk)
     walk.set_defaults(handler=_command_walk)
 
     sweep = commands.add_parser(

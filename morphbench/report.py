@@ -286,6 +286,12 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
     if len(hashes) > 1:
         parts.append('<div class="warn">The runs were trained with <b>different recipes</b> (reported because '
                      '--allow-mixed-recipes was given): differences may come from the recipe, not the body.</div>')
+    actions = sorted(results.cot["policy_action"].unique()) if not results.cot.empty else []
+    if actions:
+        parts.append(f"<p>The deterministic policy acted by its {' and its '.join(actions)}.</p>")
+    if len(actions) > 1:
+        parts.append('<div class="warn">The runs were evaluated with <b>different policy actions</b> (mean and '
+                     'mode): rerun <code>morphbench evaluate</code> on the older ones, so that every body acts alike.</div>')
     if results.missing:
         parts.append('<div class="warn"><b>Partial sweep.</b><ul>' +
                      "".join(f"<li>{html.escape(m)}</li>" for m in results.missing) + "</ul></div>")

@@ -8,7 +8,7 @@
     metrics   one row per (run, training iteration): run_name, stroke_m, seed + metrics.csv's columns
     cot       one row per (run, terrain, evaluation run): run_name, stroke_m, seed (training),
               eval_seed (commands), terrain, run (evaluation run), cot, mean_speed_mps, distance_m,
-              fell, duration_s
+              fell, duration_s, policy_action (the deterministic policy's action: mean or mode)
     tracking  one row per (run, terrain, evaluation run, step): run_name, stroke_m, seed, eval_seed
               + tracking.parquet's columns (t, cmd_vx, vx, ..., base_height, desired_height)
 
@@ -75,7 +75,9 @@ def load_sweep(directory: str | Path) -> SweepResults:
         if status["state"] == "done" and (eval_dir / rundir.COT).exists():
             protocol = _read_json(eval_dir / rundir.PROTOCOL)
             # cot.csv's seed is the command seed; here `seed` is the training seed.
-            rows = _read_cot(eval_dir / rundir.COT, protocol).rename(columns={"seed": "eval_seed"}).assign(**keys)
+            # An evaluation from before protocol.json named the policy's action acted by the mode.
+            rows = _read_cot(eval_dir / rundir.COT, protocol).rename(columns={"seed": "eval_seed"}).assign(
+                **keys, policy_action=protocol.get("action", "mode"))
             cot.append(rows)
             tracking.append(_read_table(eval_dir / rundir.TRACKING, pd.read_parquet).assign(
                 **keys, eval_seed=protocol.get("seed")))

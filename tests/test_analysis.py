@@ -138,8 +138,9 @@ def test_codesign_figures_have_one_point_per_stroke():
 
 # --- the report of a synthetic sweep on disk --------------------------------------------------------
 
-def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True)):
-    """A sweep directory as `morphbench sweep` leaves it, with synthetic tables in its runs."""
+def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True), actions=("mean", "mean")):
+    """A sweep directory as `morphbench sweep` leaves it, with synthetic tables in its runs; an
+    action of None writes protocol.json as morphbench did before it named the policy's action."""
     from morphbench.sweep.runner import prepare
     from morphbench.sweep.spec import EvaluationSpec, SweepSpec
 
@@ -163,7 +164,10 @@ def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True)):
         mine.drop(columns=["seed"]).rename(columns={"eval_seed": "seed"}).to_csv(eval_dir / "cot.csv", index=False)
         track = tracking[tracking["stroke_m"] == run.stroke_m].drop(columns=["stroke_m", "seed", "eval_seed"])
         track.to_parquet(eval_dir / "tracking.parquet")
-        (eval_dir / "protocol.json").write_text(json.dumps({"seed": 0, "terrains": ["flat", "stairs_up"], "runs": 3}))
+        protocol = {"seed": 0, "terrains": ["flat", "stairs_up"], "runs": 3}
+        if actions[run_index] is not None:
+            protocol["action"] = actions[run_index]
+        (eval_dir / "protocol.json").write_text(json.dumps(protocol))
         (run.directory / "DONE").write_text(json.dumps({"state": "done", "wall_s": 3.0}))
     return spec
 
@@ -198,6 +202,7 @@ def test_report_page_shows_every_figure_and_the_budget(synthetic_report):
         assert f'<img src="{stem}.png"' in page and (out / "report" / f"{stem}.pdf").exists()
     assert "not</b> the paper's training budget" in page and "preset <b>smoke</b>" in page
     assert "Partial sweep" not in page and not any(line.startswith("missing") for line in lines)
+    assert "acted by its mean." in page and "different policy actions" not in page
 
 
 def test_report_of_a_partial_sweep_says_what_is_missing(tmp_path):
@@ -336,3 +341,16 @@ def test_the_speed_table_shows_falls_next_to_speeds():
     ratio = f"{math.hypot(0.6, 0.1) / 0.5:.0%}"
     assert rows["StairsUp"][:2] == [ratio, f"{ratio} (1 of 3 fell)"]  # stroke 0, seeds 0 and 1
     assert not any("fell" in cell for cell in rows["Flat"])
+
+
+def test_report_warns_when_bodies_were_evaluated_with_different_policy_actions(tmp_path):
+    from morphbench.report import write_report
+    from morphbench.results import load_sweep
+
+    write_synthetic_sweep(tmp_path / "sweep", actions=("mean", None))  # stroke 0.15 evaluated before the key
+    results = load_sweep(tmp_path / "sweep")
+    by_stroke = results.cot.groupby("stroke_m")["policy_action"].unique()
+    assert list(by_stroke[0.0]) == ["mean"] and list(by_stroke[0.15]) == ["mode"]
+    write_report(tmp_path / "sweep", print_fn=lambda _: None)
+    page = (tmp_path / "sweep" / "report" / "index.html").read_text()
+    assert "different policy actions" in page and "acted by its mean and its mode" in page

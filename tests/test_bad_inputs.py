@@ -154,6 +154,8 @@ SWEEP_FILES = {
     "eval_terrain_unknown": "strokes_m = [0.0]\n[evaluation]\nterrains = 'lava'",
     "eval_terrains_number": "strokes_m = [0.0]\n[evaluation]\nterrains = 3",
     "eval_checkpoint_unknown": "strokes_m = [0.0]\n[evaluation]\ncheckpoint = 'first'",
+    "eval_action_unknown": "strokes_m = [0.0]\n[evaluation]\naction = 'sample'",
+    "eval_action_number": "strokes_m = [0.0]\n[evaluation]\naction = 1",
     "eval_unknown_key": "strokes_m = [0.0]\n[evaluation]\nspeed = 1",
     "train_datetime": "strokes_m = [0.0]\n[train.set]\niterations = 1979-05-27T07:32:00Z",
     "train_text_count": "strokes_m = [0.0]\n[train.set]\niterations = 'abc'",
@@ -262,6 +264,8 @@ def _cases() -> list:
         for value in BAD_SEEDS:
             add(f"{command}-seed-{value!r}", [command, "{w}/run", *extra, "--seed", value], needs=("run",))
         add(f"{command}-checkpoint-unknown", [command, "{w}/run", *extra, "--checkpoint", "first"], needs=("run",))
+        if command != "play":
+            add(f"{command}-policy-action-unknown", [command, "{w}/run", "--policy-action", "sample"], needs=("run",))
         add(f"{command}-not-a-run", [command, "{w}", *extra], needs=("run",))
     for value in BAD_COUNTS + ["1001"]:
         add(f"evaluate-runs-{value!r}", ["evaluate", "{w}/run", "--runs", value], needs=("run",))

@@ -20,6 +20,8 @@ CASES = [
     ("learning_curves.py", ["{tmp}/curves.png", "no-label"], "LABEL=RUN_DIR"),
     ("blind_scan.py", ["{missing}", "{tmp}/out"], "is not a training run"),
     ("cot_by_joint.py", ["{missing}"], "is not a training run"),
+    ("policy_action.py", ["{missing}"], "is not a training run"),
+    ("policy_action.py", ["{missing}", "--terrain", "flat,wavy"], "one terrain kind"),
 ]
 
 

@@ -70,6 +70,21 @@ def test_evaluation_writes_both_tables(evaluated):
         assert len(one) == 100 and one["t"].iloc[-1] == pytest.approx(2.0)
 
 
+def test_the_protocol_records_how_the_policy_acted_and_the_mode_is_another_policy(evaluated, smoke_run, tmp_path):
+    import json
+
+    assert json.loads((smoke_run / "eval" / "protocol.json").read_text())["action"] == "mean"
+    copy = tmp_path / "run"
+    shutil.copytree(smoke_run, copy, ignore=shutil.ignore_patterns("eval"))
+    evaluate(copy, ("flat",), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None, action="mode")
+    assert json.loads((copy / "eval" / "protocol.json").read_text())["action"] == "mode"
+    by_mode = pd.read_parquet(copy / "eval" / "tracking.parquet")
+    by_mean = evaluated[1][evaluated[1]["terrain"] == "flat"]
+    assert len(by_mode) == len(by_mean) and not np.allclose(by_mode["vx"], by_mean["vx"])
+    with pytest.raises(MorphbenchError, match="policy action"):
+        evaluate(copy, ("flat",), runs=1, duration_s=1.0, print_fn=lambda _: None, action="sample")
+
+
 def test_the_two_command_phases_show_in_the_time_series(evaluated):
     _, tracking = evaluated
     run = tracking[(tracking["terrain"] == "stairs_up") & (tracking["run"] == 1)]
@@ -141,6 +156,7 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
     walk_env, *_ = evaluation_env(0.0, "flat", 0, run_task(read_run_config(run)), spawn_at_centre=False)
     assert walk_env.config.action_scale_rad == 0.3
     forward = summary["results"][0]
+    assert summary["action"] == "mean"
     assert forward["command"] == "forward" and forward["robots"] == 4 and forward["target"] == 0.5
     assert abs(forward["mean_along"]) < 0.3  # one iteration of training does not walk
 

@@ -10,8 +10,12 @@ LEARNING_ITERATIONS and asks for a fifth of that distance.
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
+
 from morphbench.evaluate.walk import WALK_COMMANDS, walk_benchmark
 from morphbench.train.config import resolve_config
+from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy
 from morphbench.train.runner import train
 
 LEARNING_ITERATIONS = 340
@@ -20,10 +24,24 @@ MIN_FORWARD_M = 1.0
 """Of 5 m commanded (0.5 m/s for 10 s); a standing policy covers about 0.05 m."""
 
 
-def test_the_quick_recipe_learns_to_walk_forward(tmp_path):
+@pytest.fixture(scope="module")
+def learned_run(tmp_path_factory):
     config = resolve_config("quick", {"iterations": LEARNING_ITERATIONS, "checkpoint_every": LEARNING_ITERATIONS})
-    run = train(0.15, config, tmp_path / "run", seed=0, backend="mujoco", print_fn=lambda _: None)
-    summary = walk_benchmark(run, robots=8, commands=WALK_COMMANDS[:1])
+    return train(0.15, config, tmp_path_factory.mktemp("learning") / "run", seed=0, backend="mujoco",
+                 print_fn=lambda _: None)
+
+
+def test_the_quick_recipe_learns_to_walk_forward(learned_run):
+    summary = walk_benchmark(learned_run, robots=8, commands=WALK_COMMANDS[:1])
     forward = summary["results"][0]
     assert forward["fell"] == 0, forward
     assert forward["mean_along"] >= MIN_FORWARD_M, forward
+
+
+def test_the_numpy_export_of_a_learned_spread_policy_acts_as_it_does(learned_run, tmp_path):
+    # The quick preset learns one spread per action (a parameter, not a network output): the export
+    # carries it, so the NumPy policy's mean action is the JAX one.
+    exported = NumpyPolicy(export_numpy(learned_run, tmp_path / "policy.npz", "latest"))
+    assert exported.spread is not None and exported.spread.shape == (16,)
+    obs = np.random.default_rng(0).normal(size=(16, 291)).astype(np.float32)
+    np.testing.assert_allclose(exported(obs), np.asarray(load_policy(learned_run, "latest")(obs)), atol=1e-5)

@@ -23,7 +23,7 @@ from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.train import checkpoint
 from morphbench.train.config import resolve_config, recipe_hash
-from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy, load_training_state
+from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy, load_training_state, squashed_mean
 from morphbench.train.ppo import Learner
 
 REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "tracking_lin_vel", "tracking_ang_vel",
@@ -117,11 +117,43 @@ def test_checkpoint_holds_the_whole_training_state(smoke_run):
 
 
 def test_numpy_export_matches_the_jax_policy(smoke_run, tmp_path):
-    policy = load_policy(smoke_run, "latest")
-    exported = NumpyPolicy(export_numpy(smoke_run, tmp_path / "policy.npz", "latest"))
+    path = export_numpy(smoke_run, tmp_path / "policy.npz", "latest")
     obs = np.random.default_rng(0).normal(size=(16, 291)).astype(np.float32)
-    np.testing.assert_allclose(exported(obs), np.asarray(policy(jnp.asarray(obs))), atol=1e-5)
-    assert np.abs(exported(obs)).max() <= 1.0
+    actions = {}
+    for action in ("mean", "mode"):
+        exported = NumpyPolicy(path, action)(obs)
+        np.testing.assert_allclose(exported, np.asarray(load_policy(smoke_run, "latest", action)(jnp.asarray(obs))),
+                                   atol=1e-5)
+        actions[action] = exported
+    mean, mode = actions["mean"], actions["mode"]
+    # The squashed mean never acts beyond the mode, and the smoke policy's wide spread (about 0.7)
+    # shrinks it visibly.
+    assert np.all(np.abs(mean) <= np.abs(mode) + 1e-6) and np.all(np.sign(mean) == np.sign(mode))
+    assert np.abs(mode).mean() - np.abs(mean).mean() > 0.02
+
+
+def test_the_squashed_mean_is_the_tanh_normals_expected_action():
+    z = np.linspace(-12, 12, 200_001)
+    density = np.exp(-z**2 / 2) / np.sqrt(2 * np.pi)
+    loc = np.array([-3.0, -1.0, -0.2, 0.0, 0.5, 1.5, 4.0], np.float32)
+    for spread in (1e-3, 0.1, 0.5, 1.0, 2.0):
+        scale = np.full_like(loc, spread)
+        exact = np.trapezoid(np.tanh(loc[:, None] + spread * z) * density, z, axis=1)
+        np.testing.assert_allclose(squashed_mean(loc, scale), exact, atol=2e-5)
+        np.testing.assert_allclose(np.asarray(squashed_mean(jnp.asarray(loc), jnp.asarray(scale), jnp)), exact,
+                                   atol=2e-5)
+    np.testing.assert_allclose(squashed_mean(loc, np.full_like(loc, 1e-4)), np.tanh(loc), atol=1e-4)
+
+
+def test_an_export_without_the_spread_acts_by_the_mode_only(smoke_run, tmp_path):
+    path = export_numpy(smoke_run, tmp_path / "policy.npz", "latest")
+    with np.load(path) as data:
+        old = {k: data[k] for k in data.files if k not in ("min_std", "var_scale")}
+    np.savez(tmp_path / "old.npz", **old)
+    with pytest.raises(MorphbenchError, match="export it again"):
+        NumpyPolicy(tmp_path / "old.npz")
+    obs = np.zeros((2, 291), np.float32)
+    np.testing.assert_allclose(NumpyPolicy(tmp_path / "old.npz", "mode")(obs), NumpyPolicy(path, "mode")(obs))
 
 
 def test_the_recipe_is_the_same_for_both_strokes_apart_from_sizes():

@@ -164,15 +164,15 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
 def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
              duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
              print_fn: Callable[[str], None] = functools.partial(print, flush=True),
-             adapt_policy: Callable[[Callable], Callable] | None = None) -> Path:
+             adapt_policy: Callable[[Callable], Callable] | None = None, action: str = Protocol.action) -> Path:
     """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet.
     adapt_policy wraps the loaded policy, for analyses that change what it sees
     (benchmarks/blind_scan.py)."""
     run_dir = Path(run_dir)
     record = read_run_config(run_dir)
-    checked = Protocol(",".join(terrains), runs, duration_s, seed, which).checked()
+    checked = Protocol(",".join(terrains), runs, duration_s, seed, which, action).checked()
     runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
-    policy = load_policy(run_dir, which)
+    policy = load_policy(run_dir, which, action)
     if adapt_policy is not None:
         policy = adapt_policy(policy)
     morphology = rundir.morphology(record)
@@ -196,7 +196,7 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     write_atomically(out / "tracking.parquet", lambda tmp: series.to_parquet(tmp, index=False))
     write_atomically(out / "protocol.json", lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(terrains), "runs": runs, "duration_s": duration_s, "seed": seed, "checkpoint": which,
-         "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
+         "action": action, "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
     print_fn(f"{int(cot['fell'].sum())} of {len(cot)} runs fell (kept in cot.csv, flagged in 'fell'); "
              f"wrote {out / 'cot.csv'} and {out / 'tracking.parquet'}")
     return out

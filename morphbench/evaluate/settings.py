@@ -22,6 +22,11 @@ class Protocol:
     seed: int = 0
     """Command seed, shared by every run of a sweep: paired comparisons need the same commands."""
     checkpoint: str = "latest"
+    action: str = "mean"
+    """How the deterministic policy acts (`POLICY_ACTIONS`, `morphbench.train.policy`): 'mean', the
+    expected action of the tanh-normal it trained with, or 'mode', tanh of the mean before the
+    squash (Brax's inference), which acts beyond anything the policy did on average in training
+    (docs/learning.md, "The deterministic policy")."""
 
     def checked(self) -> "Protocol":
         """The same protocol, or one sentence on what is wrong with it (before any run starts)."""
@@ -34,6 +39,9 @@ class Protocol:
         parse_terrains(self.terrains)
         if self.checkpoint not in CHECKPOINTS:
             raise MorphbenchError(f"The evaluation checkpoint must be 'latest' or 'best', got {self.checkpoint!r}.")
+        if self.action not in POLICY_ACTIONS:
+            raise MorphbenchError(f"The evaluation's policy action must be {' or '.join(map(repr, POLICY_ACTIONS))}, "
+                                  f"got {self.action!r}.")
         return dataclasses.replace(
             self,
             runs=validate.count(self.runs, "number of evaluation runs", 1, MAX_RUNS),
@@ -43,6 +51,7 @@ class Protocol:
 
 
 CHECKPOINTS = ("latest", "best")
+POLICY_ACTIONS = ("mean", "mode")
 MAX_RUNS = 1000
 """Most evaluation runs per terrain."""
 MAX_DURATION_S = 3600.0

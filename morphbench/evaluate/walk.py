@@ -22,7 +22,7 @@ import numpy as np
 
 from morphbench import rundir
 from morphbench.evaluate.protocol import evaluation_env, run_task, yaw_frame_velocities
-from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED
+from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED, Protocol
 from morphbench.morphology import Morphology
 from morphbench.train.policy import load_policy, read_run_config
 
@@ -116,21 +116,25 @@ def verdict(results: list[dict], targets: Targets = Targets()) -> tuple[bool, li
 
 
 def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = WALK_ROBOTS,
-                   duration_s: float = DURATION_S, seed: int = WALK_SEED, commands: tuple[WalkCommand, ...] = WALK_COMMANDS) -> dict:
-    """Run every command on the run's policy; returns {stroke_m, results, met, misses}."""
+                   duration_s: float = DURATION_S, seed: int = WALK_SEED, commands: tuple[WalkCommand, ...] = WALK_COMMANDS,
+                   action: str = Protocol.action) -> dict:
+    """Run every command on the run's policy (acting by `action`, as `load_policy`); returns
+    {stroke_m, results, met, misses}."""
     record = read_run_config(run_dir)
     morphology = rundir.morphology(record)
     env, reset, step, _ = evaluation_env(morphology, "flat", 0, run_task(record), spawn_at_centre=False)
-    policy = load_policy(run_dir, which)
+    policy = load_policy(run_dir, which, action)
     results = [walk_one(policy, env, reset, step, command, robots, duration_s, seed) for command in commands]
     met, misses = verdict(results)
-    return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which,
+    return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which, "action": action,
             "duration_s": duration_s, "results": results, "met": met, "misses": misses}
 
 
 def format_results(summary: dict) -> str:
     body = Morphology.from_record(summary).describe()  # a walk.json before bodies had more than a stroke: plain Spot's
-    lines = [f"{body}, {summary['checkpoint']} checkpoint, {summary['duration_s']:g} s per command"]
+    # walk.json files from before the policy acted by its mean acted by the mode.
+    lines = [f"{body}, {summary['checkpoint']} checkpoint acting by its {summary.get('action', 'mode')}, "
+             f"{summary['duration_s']:g} s per command"]
     for r in summary["results"]:
         lines.append(
             f"  {r['command']:<8} {r['mean_along']:6.2f} {r['unit']} of {r['target']:.1f} ({r['fraction']:5.0%}, "

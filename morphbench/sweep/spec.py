@@ -162,7 +162,7 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         raise MorphbenchError(f"{where}: [train] may only hold a [train.set] table of settings.")
     evaluation = data.get("evaluation", {})
     if not isinstance(evaluation, dict) or set(evaluation) - {f.name for f in dataclasses.fields(EvaluationSpec)}:
-        raise MorphbenchError(f"{where}: [evaluation] takes terrains, runs, duration_s, seed and checkpoint.")
+        raise MorphbenchError(f"{where}: [evaluation] takes terrains, runs, duration_s, seed, checkpoint and action.")
     defaults = EvaluationSpec()
     protocol = EvaluationSpec(
         terrains=_typed(evaluation, "terrains", str, defaults.terrains, where),
@@ -170,6 +170,7 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         duration_s=_typed(evaluation, "duration_s", float, defaults.duration_s, where),
         seed=_typed(evaluation, "seed", int, defaults.seed, where),
         checkpoint=_typed(evaluation, "checkpoint", str, defaults.checkpoint, where),
+        action=_typed(evaluation, "action", str, defaults.action, where),
     )
     from morphbench import validate
 

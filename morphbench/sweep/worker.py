@@ -95,7 +95,9 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
               print_fn=say)
         protocol = run["evaluation"]
         evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],
-                 protocol["seed"], protocol["checkpoint"], print_fn=say)
+                 protocol["seed"], protocol["checkpoint"], print_fn=say,
+                 # A run.json from before the key: its sweep's other runs acted by the mode.
+                 action=protocol.get("action", "mode"))
         record = {"state": "done", "finished": now(), "wall_s": round(time.perf_counter() - started, 1)}
         write_text_atomically(run_dir / DONE, json.dumps(record, indent=2))
         return record

@@ -57,27 +57,77 @@ def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[Tra
     return state, record
 
 
-def load_policy(run_dir: str | Path, which: str = "best", deterministic: bool = True) -> Callable:
-    """obs [..., obs_size] → action [..., action_size] in [−1, 1]; deterministic = the distribution's mode."""
+GAUSS_HERMITE_NODES = 64
+"""Quadrature points of the squashed mean: within 2e-5 of E[tanh(u)] for spreads up to 2 (tests/test_train.py);
+a trained policy's spreads are 0.1–0.8."""
+_NODES, _WEIGHTS = np.polynomial.hermite.hermgauss(GAUSS_HERMITE_NODES)
+_NODES, _WEIGHTS = (_NODES * np.sqrt(2.0)).astype(np.float32), (_WEIGHTS / np.sqrt(np.pi)).astype(np.float32)
+
+
+def squashed_mean(loc, scale, xp=np):
+    """E[tanh(u)] for u ~ N(loc, scale²), elementwise, by Gauss–Hermite quadrature (NumPy or jax.numpy).
+
+    PPO trains the tanh-normal's samples, so this is the action the policy took on average in
+    training. tanh(loc), the "mode" Brax's inference returns, is larger in magnitude wherever the
+    spread is wide: plain Spot seed 0 ran 0.67 m/s for 0.5 with it, 0.60 with the mean."""
+    return xp.tanh(loc[..., None] + scale[..., None] * _NODES) @ _WEIGHTS
+
+
+def _check_action(action: str) -> str:
+    from morphbench.evaluate.settings import POLICY_ACTIONS
+
+    if action not in POLICY_ACTIONS:
+        raise MorphbenchError(f"A policy acts by its {' or its '.join(POLICY_ACTIONS)}, not {action!r}.")
+    return action
+
+
+def load_policy(run_dir: str | Path, which: str = "best", action: str = "mean") -> Callable:
+    """obs [..., obs_size] → action [..., action_size] in [−1, 1], deterministic: the tanh-normal's
+    mean (`squashed_mean`) or, with action='mode', tanh of its pre-squash mean (Brax's inference)."""
+    from brax.training.distribution import NormalTanhDistribution
+
+    _check_action(action)
     state, _, _, network = _load(run_dir, which)
-    policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=deterministic)
-    key = jax.random.PRNGKey(0)
-    return jax.jit(lambda obs: policy(obs, key)[0])
+    if action == "mode":
+        policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=True)
+        key = jax.random.PRNGKey(0)
+        return jax.jit(lambda obs: policy(obs, key)[0])
+    distribution = network.parametric_action_distribution
+    assert isinstance(distribution, NormalTanhDistribution), type(distribution)
+    normalizer, params, _ = policy_params(state)
+
+    def mean_action(obs):
+        normal = distribution.create_dist(network.policy_network.apply(normalizer, params, obs))
+        return squashed_mean(normal.loc, normal.scale, jax.numpy)
+
+    return jax.jit(mean_action)
+
+
+def load_sampling_policy(run_dir: str | Path, which: str = "latest") -> Callable:
+    """(obs, key) → a sampled action: the policy as it acted in training (benchmarks/policy_action.py)."""
+    state, _, _, network = _load(run_dir, which)
+    policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=False)
+    return jax.jit(lambda obs, key: policy(obs, key)[0])
 
 
 def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best") -> Path:
     """The policy and its observation normaliser as a plain .npz for `NumpyPolicy`."""
-    state, record, config, _ = _load(run_dir, which)
+    state, record, config, network = _load(run_dir, which)
     layers = state.params.policy["params"]
-    # A learned spread ("spread", action_std="parameter") is not part of the deterministic policy.
     names = sorted((n for n in layers if n.startswith("hidden_")), key=lambda n: int(n.split("_")[-1]))
+    distribution = network.parametric_action_distribution
     arrays = {
         "obs_mean": np.asarray(state.normalizer_params.mean),
         "obs_std": np.asarray(state.normalizer_params.std),
         "normalize": np.asarray(config.normalize_observations),
         "activation": np.asarray(config.activation),
         "action_size": np.asarray(record["action_size"]),
+        # Brax's tanh-normal: scale = (softplus(raw) + min_std) × var_scale.
+        "min_std": np.asarray(distribution._min_std, np.float32),
+        "var_scale": np.asarray(distribution._var_scale, np.float32),
     }
+    if "spread" in layers:  # action_std="parameter": the raw spread is a parameter, not an output
+        arrays["spread"] = np.asarray(layers["spread"])
     for index, name in enumerate(names):
         arrays[f"kernel_{index}"] = np.asarray(layers[name]["kernel"])
         arrays[f"bias_{index}"] = np.asarray(layers[name]["bias"])
@@ -87,7 +137,8 @@ def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best")
 
 
 class NumpyPolicy:
-    """The deterministic policy with NumPy alone: normalise, MLP, tanh of the mean."""
+    """The deterministic policy with NumPy alone: normalise, MLP, then the tanh-normal's mean
+    (`squashed_mean`) or, with action='mode', tanh of its pre-squash mean, as `load_policy`."""
 
     _ACTIVATIONS = {
         "elu": lambda x: np.where(x > 0, x, np.expm1(np.minimum(x, 0))),
@@ -96,8 +147,14 @@ class NumpyPolicy:
         "swish": lambda x: x / (1 + np.exp(-x)),
     }
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, action: str = "mean"):
+        self.action = _check_action(action)
         with np.load(path, allow_pickle=False) as data:
+            if action == "mean" and "min_std" not in data.files:
+                raise MorphbenchError(f"{str(path)!r} was exported without the policy's spread (morphbench before "
+                                      f"2026-12-16): export it again, or act by the mode (action='mode').")
+            self.min_std, self.var_scale = float(data.get("min_std", 0)), float(data.get("var_scale", 1))
+            self.spread = data["spread"] if "spread" in data.files else None
             self.mean, self.std = data["obs_mean"], data["obs_std"]
             self.normalize = bool(data["normalize"])
             self.activation = self._ACTIVATIONS[str(data["activation"])]
@@ -113,4 +170,9 @@ class NumpyPolicy:
             x = x @ kernel + bias
             if i < len(self.layers) - 1:
                 x = self.activation(x)
-        return np.tanh(x[..., : self.action_size])
+        loc = x[..., : self.action_size]
+        if self.action == "mode":
+            return np.tanh(loc)
+        raw = np.broadcast_to(self.spread, loc.shape) if self.spread is not None else x[..., self.action_size:]
+        scale = (np.logaddexp(raw, 0.0) + self.min_std) * self.var_scale  # softplus
+        return squashed_mean(loc, scale.astype(np.float32))
