@@ -3,9 +3,9 @@
 This is the guard against a change that silently stops learning (a reward sign, an observation
 scale, a broken auto-reset): a few minutes of real PPO on the CPU, then the walking benchmark's
 forward command. The budget and threshold come from snapshots of this very training every 10
-iterations (docs/learning.md, "The learning test"): its deterministic policy first walks the
-commanded 5 m at 310 iterations and stays at 4.9–6.4 m from there; this test stops at
-LEARNING_ITERATIONS and asks for a fifth of that distance.
+iterations (docs/learning.md, "The learning test"): its deterministic policy, acting by its mean,
+first walks farther than 1 m at 330 iterations and 3.7–5.0 m from 340 on; this test stops at
+LEARNING_ITERATIONS and asks for a fifth of the commanded distance.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from morphbench.train.config import resolve_config
 from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy
 from morphbench.train.runner import train
 
-LEARNING_ITERATIONS = 340
-"""× 256 robots × 24 steps ≈ 2.1 M env steps: 4–6 minutes on two cores."""
+LEARNING_ITERATIONS = 370
+"""× 256 robots × 24 steps ≈ 2.3 M env steps: 4–6 minutes on two cores."""
 MIN_FORWARD_M = 1.0
 """Of 5 m commanded (0.5 m/s for 10 s); a standing policy covers about 0.05 m."""
 
