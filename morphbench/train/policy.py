@@ -58,8 +58,8 @@ def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[Tra
 
 
 GAUSS_HERMITE_NODES = 64
-"""Quadrature points of the squashed mean: within 2e-5 of E[tanh(u)] for spreads up to 2 (tests/test_train.py);
-a trained policy's spreads are 0.1–0.8."""
+"""Quadrature points of the squashed mean: within 2e-5 of E[tanh(u)] for spreads up to 2 (tests/test_train.py),
+where 16 points are 5e-3 off; the quick preset's learned spreads start at 0.7 and end near 0.5."""
 _NODES, _WEIGHTS = np.polynomial.hermite.hermgauss(GAUSS_HERMITE_NODES)
 _NODES, _WEIGHTS = (_NODES * np.sqrt(2.0)).astype(np.float32), (_WEIGHTS / np.sqrt(np.pi)).astype(np.float32)
 
