@@ -39,9 +39,7 @@ class Protocol:
         parse_terrains(self.terrains)
         if self.checkpoint not in CHECKPOINTS:
             raise MorphbenchError(f"The evaluation checkpoint must be 'latest' or 'best', got {self.checkpoint!r}.")
-        if self.action not in POLICY_ACTIONS:
-            raise MorphbenchError(f"The evaluation's policy action must be {' or '.join(map(repr, POLICY_ACTIONS))}, "
-                                  f"got {self.action!r}.")
+        check_policy_action(self.action)
         return dataclasses.replace(
             self,
             runs=validate.count(self.runs, "number of evaluation runs", 1, MAX_RUNS),
@@ -52,6 +50,15 @@ class Protocol:
 
 CHECKPOINTS = ("latest", "best")
 POLICY_ACTIONS = ("mean", "mode")
+
+
+def check_policy_action(action: object) -> str:
+    """The action, or one sentence: a deterministic policy acts by its mean or its mode."""
+    from morphbench.errors import MorphbenchError
+
+    if action not in POLICY_ACTIONS:
+        raise MorphbenchError(f"The policy action must be {' or '.join(map(repr, POLICY_ACTIONS))}, got {action!r}.")
+    return action
 MAX_RUNS = 1000
 """Most evaluation runs per terrain."""
 MAX_DURATION_S = 3600.0

@@ -12,6 +12,7 @@ from brax.training.agents.ppo import networks as ppo_networks
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
+from morphbench.evaluate.settings import check_policy_action
 from morphbench.files import write_atomically
 from morphbench.train import checkpoint
 from morphbench.train.config import PPOConfig, check_networks
@@ -21,6 +22,7 @@ from morphbench.train.ppo import (
     make_network,
     make_optimizer,
     policy_params,
+    spread_constants,
 )
 
 
@@ -73,20 +75,12 @@ def squashed_mean(loc, scale, xp=np):
     return xp.tanh(loc[..., None] + scale[..., None] * _NODES) @ _WEIGHTS
 
 
-def _check_action(action: str) -> str:
-    from morphbench.evaluate.settings import POLICY_ACTIONS
-
-    if action not in POLICY_ACTIONS:
-        raise MorphbenchError(f"A policy acts by its {' or its '.join(POLICY_ACTIONS)}, not {action!r}.")
-    return action
-
-
 def load_policy(run_dir: str | Path, which: str = "best", action: str = "mean") -> Callable:
     """obs [..., obs_size] → action [..., action_size] in [−1, 1], deterministic: the tanh-normal's
     mean (`squashed_mean`) or, with action='mode', tanh of its pre-squash mean (Brax's inference)."""
     from brax.training.distribution import NormalTanhDistribution
 
-    _check_action(action)
+    check_policy_action(action)
     state, _, _, network = _load(run_dir, which)
     if action == "mode":
         policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=True)
@@ -115,16 +109,15 @@ def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best")
     state, record, config, network = _load(run_dir, which)
     layers = state.params.policy["params"]
     names = sorted((n for n in layers if n.startswith("hidden_")), key=lambda n: int(n.split("_")[-1]))
-    distribution = network.parametric_action_distribution
+    min_std, var_scale = spread_constants(network.parametric_action_distribution)
     arrays = {
         "obs_mean": np.asarray(state.normalizer_params.mean),
         "obs_std": np.asarray(state.normalizer_params.std),
         "normalize": np.asarray(config.normalize_observations),
         "activation": np.asarray(config.activation),
         "action_size": np.asarray(record["action_size"]),
-        # Brax's tanh-normal: scale = (softplus(raw) + min_std) × var_scale.
-        "min_std": np.asarray(distribution._min_std, np.float32),
-        "var_scale": np.asarray(distribution._var_scale, np.float32),
+        "min_std": np.asarray(min_std, np.float32),  # scale = (softplus(raw) + min_std) × var_scale
+        "var_scale": np.asarray(var_scale, np.float32),
     }
     if "spread" in layers:  # action_std="parameter": the raw spread is a parameter, not an output
         arrays["spread"] = np.asarray(layers["spread"])
@@ -148,7 +141,7 @@ class NumpyPolicy:
     }
 
     def __init__(self, path: str | Path, action: str = "mean"):
-        self.action = _check_action(action)
+        self.action = check_policy_action(action)
         with np.load(path, allow_pickle=False) as data:
             if action == "mean" and "min_std" not in data.files:
                 raise MorphbenchError(f"{str(path)!r} was exported without the policy's spread (morphbench before "

@@ -56,10 +56,16 @@ def make_network(observation_size: int, action_size: int, config: PPOConfig) -> 
     if config.action_std == "network":
         return networks
     return networks.replace(policy_network=_mean_and_learned_spread(
-        observation_size, action_size, config, normalize))
+        observation_size, action_size, config, normalize, networks.parametric_action_distribution))
 
 
-def _mean_and_learned_spread(observation_size: int, action_size: int, config: PPOConfig, normalize):
+def spread_constants(distribution) -> tuple[float, float]:
+    """(min_std, var_scale) of Brax's tanh-normal, whose scale is (softplus(raw) + min_std) × var_scale:
+    Brax keeps both private, so this is the one place that reads them."""
+    return float(distribution._min_std), float(distribution._var_scale)
+
+
+def _mean_and_learned_spread(observation_size: int, action_size: int, config: PPOConfig, normalize, distribution):
     """The policy for `action_std="parameter"`: Brax's MLP gives the tanh-normal's mean, and one
     learned spread per action, the same in every state, gives its scale (rsl_rl's design, inside
     Brax's tanh-normal). The spread sits beside the MLP's layers, so exports and the scan-weight
@@ -67,8 +73,9 @@ def _mean_and_learned_spread(observation_size: int, action_size: int, config: PP
     mean = brax_networks.MLP(layer_sizes=list(config.policy_hidden_layers) + [action_size],
                              activation=ACTIVATIONS[config.activation],
                              kernel_init=jax.nn.initializers.lecun_uniform())
-    # Brax's tanh-normal takes scale = softplus(raw) + min_std; start raw where that is the setting.
-    start = math.log(math.expm1(config.initial_action_std - _MIN_STD))
+    # Start raw where Brax's tanh-normal makes the scale the setting.
+    min_std, var_scale = spread_constants(distribution)
+    start = math.log(math.expm1(config.initial_action_std / var_scale - min_std))
 
     def init(key):
         layers = mean.init(key, jnp.zeros((1, observation_size)))["params"]
@@ -80,9 +87,6 @@ def _mean_and_learned_spread(observation_size: int, action_size: int, config: PP
         return jnp.concatenate([loc, jnp.broadcast_to(params["params"]["spread"], loc.shape)], axis=-1)
 
     return brax_networks.FeedForwardNetwork(init=init, apply=apply)
-
-
-_MIN_STD = 0.001  # NormalTanhDistribution's default min_std
 
 
 def make_optimizer(config: PPOConfig) -> optax.GradientTransformation:
