@@ -93,7 +93,11 @@ def _command_terrain(args: argparse.Namespace) -> None:
     generators.check_kind(args.kind)
     level = None if args.level is None else validate.count(args.level, "terrain level", 1, 12)
     seed = validate.seed(args.seed)
-    resolution_m = validate.number(args.resolution, "resolution")
+    if args.resolution is None:  # the grid that training (a level) or evaluation (no level) uses
+        grid = generators.evaluation_geometry(args.kind) if level is None else generators.TileGeometry()
+        resolution_m = grid.resolution_m
+    else:
+        resolution_m = validate.number(args.resolution, "resolution")
     if not 0.01 <= resolution_m <= 0.5:
         raise MorphbenchError(f"The resolution must be between 0.01 and 0.5 m, got {resolution_m:g}.")
     save_path = _checked_output_path(args.save, (".npz",), "--save")
@@ -306,7 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument("--level", metavar="L", help="difficulty level, 1 (easiest) to 12 (hardest)")
     which.add_argument("--eval", action="store_true", help="use the paper's evaluation parameters")
     terrain.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
-    terrain.add_argument("--resolution", default="0.1", metavar="M", help="grid spacing in metres (default 0.1)")
+    terrain.add_argument("--resolution", default=None, metavar="M",
+                         help="grid spacing in metres (default: 0.1, and for the evaluation stairs 0.025)")
     terrain.add_argument("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)")
     terrain.add_argument("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)")
     terrain.set_defaults(handler=_command_terrain)

@@ -45,6 +45,17 @@ def shank_geom(leg: str) -> str:
     return f"{leg}_shank"
 
 
+def rod_geom(leg: str) -> str:
+    """The prismatic joint's rod, on the foot link (bodies with a slide only)."""
+    return f"{leg}_rod"
+
+
+def lower_leg_geoms(has_slide: bool) -> tuple:
+    """The leg parts besides the feet whose contact with the terrain the task penalises: thigh and
+    shank, and the rod that extends the shank on a body with a slide."""
+    return (thigh_geom, shank_geom) + ((rod_geom,) if has_slide else ())
+
+
 def foot_geom(leg: str) -> str:
     return f"{leg}_foot"
 

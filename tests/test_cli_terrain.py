@@ -16,7 +16,7 @@ def test_save_writes_heights_and_scale(tmp_path, capsys):
     assert saved["heights"].dtype == np.float32 and saved["heights"].ndim == 2
     assert float(saved["horizontal_scale"]) == pytest.approx(0.1)
     np.testing.assert_array_equal(saved["heights"], generate_tile(level_params("stairs_up", 12), 3).astype(np.float32))
-    assert "-3.500 to +0.000 m" in capsys.readouterr().out
+    assert "-2.450 to +0.000 m" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["stairs.npz"]  # no temporary left behind
 
 
@@ -28,6 +28,16 @@ def test_eval_parameters_and_resolution(tmp_path):
     assert float(saved["horizontal_scale"]) == pytest.approx(0.05)
     assert (saved["heights"].max() - saved["heights"].min()) / 2 == pytest.approx(
         eval_params("wavy").amplitude_m, rel=0.01)
+
+
+def test_the_evaluation_stairs_default_to_their_fine_grid(tmp_path, capsys):
+    path = tmp_path / "stairs.npz"
+    assert main(["terrain", "stairs_down", "--eval", "--save", str(path)]) == 0
+    saved = np.load(path)
+    assert saved["heights"].shape == (320, 320) and float(saved["horizontal_scale"]) == pytest.approx(0.025)
+    assert "320 × 320 vertices at 0.025 m" in capsys.readouterr().out
+    assert main(["terrain", "stairs_down", "--level", "12", "--save", str(path)]) == 0  # training: 0.1 m
+    assert float(np.load(path)["horizontal_scale"]) == pytest.approx(0.1)
 
 
 def test_image_is_a_real_png_of_the_tile(tmp_path):

@@ -275,3 +275,24 @@ def test_a_heading_command_is_followed_in_the_episode_and_a_set_command_is_not()
     fixed = runner.env.set_command(state, jnp.array([0.5, 0.0, 0.3]))
     fixed, _ = runner.hold(fixed, 2)
     np.testing.assert_allclose(np.asarray(fixed.info["command"]), [[0.5, 0.0, 0.3]] * FLAT_ROBOTS)
+
+
+def test_a_rod_on_the_ground_is_a_leg_contact_on_both_engines(flat_mjx, flat_mujoco):
+    # The prismatic body's rods collide with the terrain and count in the collision penalty with
+    # thighs and shanks (plain Spot has no rod: 8 watched leg parts against 12).
+    assert len(flat_mujoco[0.0].env.layout.leg_contact_adr) == 8
+    layout = flat_mujoco[0.15].env.layout
+    assert len(layout.leg_contact_adr) == 12  # leg by leg: thigh, shank, rod
+    rods = layout.leg_contact_adr[2::3]
+    for runner in (flat_mujoco[0.15], flat_mjx):
+        state = runner.start(FLAT_ROBOTS)
+        # Robot 0 lies on its right side (rolled 90° about x): both right legs lie flat, 5 mm
+        # above the ground, so their thigh, shank, rod and foot all touch; its base does not.
+        half = np.sqrt(0.5)
+        qpos = state.pipeline_state.qpos.at[0, 2].set(0.055 + 0.110945 + 0.005).at[0, 3:7].set([half, half, 0, 0])
+        state = state.replace(pipeline_state=state.pipeline_state._replace(qpos=qpos, qvel=0 * state.pipeline_state.qvel))
+        state = runner.step(state, jnp.zeros((FLAT_ROBOTS, runner.env.action_size)))
+        touching = np.asarray(state.pipeline_state.sensordata)[:, rods] > 0
+        assert touching[0].tolist() == [False, True, False, True]  # fl, fr, hl, hr
+        assert not touching[1].any()  # robot 1 stands on its feet
+        assert float(state.metrics["reward/collision"][0]) < 0.0

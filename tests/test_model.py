@@ -249,9 +249,43 @@ def test_collision_shapes_are_box_capsules_and_spheres(spot_models):
         assert kinds[names.thigh_geom(leg)] == mujoco.mjtGeom.mjGEOM_CAPSULE
         assert kinds[names.shank_geom(leg)] == mujoco.mjtGeom.mjGEOM_CAPSULE
         assert kinds[names.foot_geom(leg)] == mujoco.mjtGeom.mjGEOM_SPHERE
-    assert len(robot) == 13
+        assert kinds[names.rod_geom(leg)] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    assert len(robot) == 17
+    plain = spot_models[0.0]
+    assert plain.ngeom - 1 == 13 and all(plain.geom(i).name != names.rod_geom("fl") for i in range(plain.ngeom))
     # The robot never collides with itself: only geoms of the ground have conaffinity.
     assert all(model.geom_conaffinity[i] == 0 for i in robot)
+
+
+def _segment_ends(model: mujoco.MjModel, data: mujoco.MjData, geom: str) -> np.ndarray:
+    """World positions of the two ends of a capsule's surface along its axis [2, 3]."""
+    g = model.geom(geom)
+    reach = g.size[1] + g.size[0]
+    axis = data.geom(geom).xmat.reshape(3, 3)[:, 2]
+    return data.geom(geom).xpos + np.outer([-1, 1], axis) * reach
+
+
+@pytest.mark.parametrize("stroke", [0.05, 0.15, 0.30])
+def test_the_rod_covers_the_extended_leg_from_the_foot_to_the_shank(stroke):
+    # docs/model.md: at every extension the lower leg is solid from knee to foot: the rod's capsule
+    # reaches from the foot centre up past the shank's lower end, on the same axis.
+    model = compile_model(Morphology(stroke))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.HOME_KEYFRAME).id)
+    for extension in (0.0, stroke / 2, stroke):
+        for leg in names.LEGS:
+            data.qpos[model.jnt_qposadr[model.joint(f"{leg}_ext").id]] = extension
+        mujoco.mj_kinematics(model, data)
+        for leg in names.LEGS:
+            rod = _segment_ends(model, data, names.rod_geom(leg))
+            shank = _segment_ends(model, data, names.shank_geom(leg))
+            foot = data.site(names.foot_site(leg)).xpos
+            assert model.geom(names.rod_geom(leg)).size[0] == pytest.approx(0.015)
+            np.testing.assert_allclose(rod[0], foot, atol=1e-6)  # starts at the foot centre
+            top, shank_bottom = rod[1] - foot, shank[0] - foot
+            direction = top / np.linalg.norm(top)
+            np.testing.assert_allclose(np.cross(direction, shank_bottom), 0.0, atol=1e-6)  # one axis
+            assert np.linalg.norm(top) >= np.linalg.norm(shank_bottom) - 1e-6  # no gap
 
 
 def test_written_mjcf_says_radians(spot_mjcf):

@@ -37,23 +37,40 @@ def _outside_platform(heights: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("kind", ["stairs_up", "stairs_down"])
 @pytest.mark.parametrize("level", [6, 12, None])
-def test_stairs_risers_and_treads(kind, level):
+def test_stairs_have_full_treads_and_one_cell_risers(kind, level):
+    # Levels on the curriculum's 0.1 m grid, the evaluation stairs on their own 2.5 cm grid.
     params = gen.eval_params(kind) if level is None else gen.level_params(kind, level)
-    profile = _outward_profile(gen.generate_tile(params, 0))
+    geometry = gen.evaluation_geometry(kind) if level is None else GEOMETRY
+    res = geometry.resolution_m
+    centre = geometry.cells // 2
+    profile = gen.generate_tile(params, 0, geometry)[centre, centre:]
     rises = np.diff(profile)
-    risers = np.flatnonzero(np.abs(rises) > 1e-9)
+    risers = np.flatnonzero(np.abs(rises) > 1e-9)  # cells whose two ends differ: the ramps
     np.testing.assert_allclose(np.abs(rises[risers]), params.step_height_m, atol=1e-9)
     sign = 1.0 if kind == "stairs_up" else -1.0  # walking out climbs (up) or descends (down)
     assert np.all(np.sign(rises[risers]) == sign)
-    treads_m = np.diff(risers) * RES
-    expected_tread_m = max(1, round(params.step_width_m / RES)) * RES
-    np.testing.assert_allclose(treads_m, expected_tread_m, atol=1e-9)
+    # Between two ramps, every cell of the tread is flat, over the whole tread depth.
+    flat_treads_m = (np.diff(risers) - 1) * res
+    expected_tread_m = max(1, round(params.step_width_m / res)) * res
+    np.testing.assert_allclose(flat_treads_m, expected_tread_m, atol=1e-9)
     # The first riser is at the platform's edge, the last step ends at the tile border at height 0.
-    assert risers[0] == PLATFORM_HALF_CELLS
+    assert risers[0] == round(geometry.platform_m / 2 / res)
     assert profile[-1] == pytest.approx(0.0, abs=1e-9)
-    if level is None:  # the paper's evaluation stairs: 0.3 m treads, 0.35 m risers
+    if level is None:  # the paper's evaluation stairs: 0.3 m treads, 0.35 m risers, nearly vertical
         assert expected_tread_m == pytest.approx(0.3)
         assert params.step_height_m == pytest.approx(0.35)
+        assert math.degrees(math.atan(params.step_height_m / res)) > 85.0
+        assert len(risers) == 9  # 9 steps of 0.325 m between platform and border (3 m)
+
+
+def test_evaluation_stairs_are_a_finer_height_field_than_every_other_evaluation_terrain():
+    for kind in gen.EVALUATION_KINDS:
+        stairs = kind in ("stairs_up", "stairs_down")
+        assert gen.evaluation_geometry(kind).resolution_m == (0.025 if stairs else 0.1)
+    field = evaluation_map("stairs_down", tiles_per_side=1, border_m=0.5).heightfield
+    assert field.resolution_m == 0.025 and field.heights_m.shape == (361, 361)
+    assert evaluation_map("stairs_down", tiles_per_side=1, border_m=0.5,
+                          geometry=GEOMETRY).heightfield.resolution_m == 0.1
 
 
 @pytest.mark.parametrize("level, slope_rad", [(1, 0.05), (12, 0.4), (None, 0.4)])
@@ -197,9 +214,9 @@ def test_training_map_layout(curriculum):
     arrays = HeightFieldArrays.from_heightfield(field)
     ground = terrain_height(arrays, jnp.asarray(curriculum.spawn_origins_m[..., :2]))
     np.testing.assert_allclose(ground, curriculum.spawn_origins_m[..., 2], atol=1e-5)
-    # The hardest stairs: 10 steps of 0.35 m between the border and the platform.
+    # The hardest stairs: 7 steps of 0.35 m (0.3 m treads, 0.1 m risers) between border and platform.
     stairs_up = gen.TRAINING_KINDS.index("stairs_up")
-    assert curriculum.spawn_origins_m[11, stairs_up, 2] == pytest.approx(-3.5, abs=1e-5)
+    assert curriculum.spawn_origins_m[11, stairs_up, 2] == pytest.approx(-2.45, abs=1e-5)
 
 
 def test_a_curriculum_of_one_kind_has_one_column_of_its_twelve_levels():

@@ -103,6 +103,17 @@
         <collision name="${prefix}_foot">
           <geometry><sphere radius="${foot_radius}"/></geometry>
         </collision>
+        <!-- The rod: from the foot centre up the leg to where the shank's shape ends at full
+             extension, so that no part of the extended leg passes through the terrain. -->
+        <xacro:property name="rod_length" value="${stroke + (shank_bottom_z - foot_offset_z)}"/>
+        <visual>
+          <origin xyz="0 0 ${rod_length / 2}" rpy="0 0 0"/>
+          <geometry><cylinder radius="${rod_radius}" length="${rod_length}"/></geometry>
+        </visual>
+        <collision name="${prefix}_rod">
+          <origin xyz="0 0 ${rod_length / 2}" rpy="0 0 0"/>
+          <geometry><cylinder radius="${rod_radius}" length="${rod_length}"/></geometry>
+        </collision>
       </link>
       <joint name="${prefix}_ext" type="prismatic">
         <parent link="${prefix}_lleg"/>

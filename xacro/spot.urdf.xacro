@@ -76,6 +76,9 @@
   <!-- Collision radii of the capsule legs. -->
   <xacro:property name="upper_leg_radius" value="0.04"/>
   <xacro:property name="lower_leg_radius" value="0.025"/>
+  <!-- The prismatic joint's rod (a 30 mm tube), thinner than the foot so that on flat ground only
+       the foot touches. -->
+  <xacro:property name="rod_radius" value="0.015"/>
 
   <xacro:include filename="leg.xacro"/>
 

@@ -24,7 +24,7 @@ class RewardInputs(NamedTuple):
     normalised_force: jax.Array  # [nu] actuator force / its limit
     action: jax.Array  # [nu]
     last_action: jax.Array  # [nu]
-    leg_contacts: jax.Array  # [8] thigh and shank contact counts
+    leg_contacts: jax.Array  # [8] thigh and shank contact counts ([12] with the rods of a slide)
     first_contact: jax.Array  # [4] bool: the foot touched down this step
     air_time_s: jax.Array  # [4] how long each foot had been in the air before this step
     tracking_sigma: float

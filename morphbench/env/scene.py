@@ -28,7 +28,8 @@ def build_task_model(
     spec = build_spec(morphology, model_config)
     attach_to_spec(spec, terrain.heightfield, friction=model_config.floor_friction)
     watched = [names.BASE_GEOM] + [
-        geom(leg) for leg in names.LEGS for geom in (names.foot_geom, names.thigh_geom, names.shank_geom)
+        geom(leg) for leg in names.LEGS
+        for geom in (names.foot_geom,) + names.lower_leg_geoms(morphology.has_slide)
     ]
     for geom in watched:
         sensor = spec.add_sensor(
@@ -71,7 +72,7 @@ class SceneLayout:
     joint_qvel_adr: np.ndarray
     foot_pos_adr: np.ndarray  # [4, 3]
     foot_contact_adr: np.ndarray  # [4]
-    leg_contact_adr: np.ndarray  # [8] thighs and shanks
+    leg_contact_adr: np.ndarray  # [8] thighs and shanks, [12] with the rods of a body with a slide
     base_contact_adr: int
     actuator_force_adr: np.ndarray  # [nu]
     base_body: int
@@ -114,7 +115,7 @@ class SceneLayout:
                 [
                     _sensor_slice(model, contact_sensor(geom(leg)))[0]
                     for leg in names.LEGS
-                    for geom in (names.thigh_geom, names.shank_geom)
+                    for geom in names.lower_leg_geoms(morphology.has_slide)
                 ]
             ),
             base_contact_adr=int(_sensor_slice(model, contact_sensor(names.BASE_GEOM))[0]),

@@ -62,6 +62,21 @@ class TileGeometry:
         return np.maximum(np.abs(x - centre), np.abs(y - centre))
 
 
+STAIRS_EVALUATION_RESOLUTION_M = 0.025
+"""Grid spacing of the evaluation stairs [m]. A height field interpolates between vertices, so a
+riser is a ramp one cell wide; at 2.5 cm the paper's 0.35 m riser rises at 86°, which is what its
+Isaac Gym mesh (vertical risers) looks like to a 36 mm foot. Only the evaluation tilings pay for it
+(about a third of the physics rate, docs/benchmarks.md); the curriculum map keeps 0.1 m."""
+
+
+def evaluation_geometry(kind: str) -> TileGeometry:
+    """The tile geometry of one kind's evaluation terrain: the default grid, finer for stairs."""
+    check_kind(kind)
+    if kind in ("stairs_up", "stairs_down"):
+        return TileGeometry(resolution_m=STAIRS_EVALUATION_RESOLUTION_M)
+    return TileGeometry()
+
+
 # Parameters of each family. Each is a frozen dataclass; `generate_tile` dispatches on its type.
 
 
@@ -91,7 +106,9 @@ class RoughSlope:
 class Stairs:
     step_height_m: float
     step_width_m: float
-    """Tread depth; rounded to whole grid cells (at least one)."""
+    """Flat tread depth; rounded to whole grid cells (at least one). The riser's one-cell ramp comes
+    on top, so a step is one cell longer than its tread and every tread is flat over its whole
+    depth, as on the paper's stairs."""
     up: bool
     """True: the platform is the bottom of a pit and walking out climbs; False: it is the top."""
 
@@ -244,13 +261,19 @@ def stair_tread_cells(params: Stairs, geometry: TileGeometry) -> int:
     return max(1, round(params.step_width_m / geometry.resolution_m))
 
 
+def stair_step_m(params: Stairs, geometry: TileGeometry) -> float:
+    """Horizontal length of one step [m]: its flat tread plus the one-cell ramp of its riser."""
+    return (stair_tread_cells(params, geometry) + 1) * geometry.resolution_m
+
+
 def _stairs(params: Stairs, rng: np.random.Generator, geometry: TileGeometry) -> np.ndarray:
-    tread_m = stair_tread_cells(params, geometry) * geometry.resolution_m
+    step_m = stair_step_m(params, geometry)
     # Rings of constant height around the platform; the outermost ring (ring 0) is at height 0.
+    # A ring holds tread + 1 vertices of one height, so its tread is flat over its whole depth.
     ring_space_m = geometry.size_m / 2 - geometry.platform_m / 2
-    steps = math.floor(ring_space_m / tread_m + 1e-9)
+    steps = math.floor(ring_space_m / step_m + 1e-9)
     beyond_platform = geometry.distance_from_centre() - geometry.platform_m / 2
-    steps_from_platform = np.clip(np.ceil(beyond_platform / tread_m - 1e-9), 0, steps)
+    steps_from_platform = np.clip(np.ceil(beyond_platform / step_m - 1e-9), 0, steps)
     rings_below_platform = steps - steps_from_platform
     sign = -1.0 if params.up else 1.0
     return sign * params.step_height_m * rings_below_platform

@@ -21,6 +21,7 @@ from morphbench.terrain.generators import (
     TerrainParams,
     TileGeometry,
     eval_params,
+    evaluation_geometry,
     generate_tile,
     level_params,
 )
@@ -162,10 +163,12 @@ def evaluation_map(
     kind: str,
     seed: int = 0,
     tiles_per_side: int = 5,
-    geometry: TileGeometry = TileGeometry(),
+    geometry: TileGeometry | None = None,
     border_m: float = 10.0,
 ) -> TerrainMap:
-    """The paper's evaluation terrain: a 5 × 5 tiling of one kind at its evaluation parameters."""
+    """The paper's evaluation terrain: a 5 × 5 tiling of one kind at its evaluation parameters, on
+    that kind's evaluation grid unless `geometry` says otherwise (stairs are finer)."""
+    geometry = evaluation_geometry(kind) if geometry is None else geometry
     return tiling_map(kind, None, seed, tiles_per_side, geometry, border_m)
 
 

@@ -58,12 +58,12 @@ FIG2_PANELS = (
 
 def characteristic_terrains_figure(seed: int = 0):
     """Fig. 2 of the paper: one tile of each kind at its evaluation parameters."""
-    from morphbench.terrain.generators import TileGeometry, eval_params, generate_tile
+    from morphbench.terrain.generators import eval_params, evaluation_geometry, generate_tile
 
-    geometry = TileGeometry()
     figure = plt.figure(figsize=(15, 9))
     for index, (kind, label) in enumerate(FIG2_PANELS):
         ax = figure.add_subplot(2, 3, index + 1, projection="3d")
+        geometry = evaluation_geometry(kind)  # each panel on its evaluation grid
         draw_surface(ax, generate_tile(eval_params(kind), seed + index, geometry), geometry.resolution_m, label)
     figure.tight_layout()
     return figure
