@@ -60,11 +60,13 @@
   <xacro:property name="slide_velocity" value="1.5"/>
 
   <!-- Joint friction (frictionloss) and damping of the revolute joints: MuJoCo Playground's Spot
-       XML (Menagerie's Spot has none). Actuators pay them, so they enter the CoT: see docs/model.md. -->
+       XML, the one source the revolute drives follow (Menagerie's Spot has none). Actuators pay
+       them, so they enter the CoT: see docs/model.md. The slide has no passive loss: no source
+       gives one for a linear drive of its class, so it is zero rather than chosen. -->
   <xacro:property name="revolute_damping" value="2.0"/>
   <xacro:property name="revolute_friction" value="0.2"/>
-  <xacro:property name="slide_damping" value="10.0"/>
-  <xacro:property name="slide_friction" value="2.0"/>
+  <xacro:property name="slide_damping" value="0.0"/>
+  <xacro:property name="slide_friction" value="0.0"/>
 
   <!--
     The moving part of the prismatic joint: rod plus foot shell, carried by the foot link.
