@@ -41,8 +41,8 @@ class ModelConfig:
 
     revolute_drive: JointDrive = JointDrive(kp=400.0, kv=20.0, armature=0.1)
     """MuJoCo Playground's Spot XML (`spot_mjx_feetonly.xml`) gains and armature for every revolute
-    joint: not Menagerie's (kp 500, kv 40, no armature). The choice of one source and its effect on
-    the CoT are open (the fidelity issue; docs/model.md)."""
+    joint, the one source of the revolute drive (its passive losses are in the xacro): not
+    Menagerie's (kp 500, kv 40, no armature, no losses). Why this source: docs/model.md."""
     slide_drive: JointDrive = JointDrive(kp=6000.0, kv=150.0)
     """Stiff enough that one leg's static load (≈130 N) sags the slide by ≈2 cm. Its armature is
     a co-design parameter of the body (`Morphology.slide_armature_kg`, 1 kg by default)."""

@@ -105,6 +105,19 @@ def test_joint_ranges_are_radians_from_the_reference(spot_models, stroke):
             np.testing.assert_allclose(model.joint(f"{leg}_{suffix}").range, [low, high], atol=1e-4)
 
 
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_passive_losses_are_playgrounds_on_revolute_joints_and_none_on_slides(spot_models, stroke):
+    # docs/model.md: the revolute drives follow MuJoCo Playground's Spot XML (damping 2 N·m·s/rad,
+    # frictionloss 0.2 N·m); no source gives a slide's, so it has none.
+    model = spot_models[stroke]
+    for i in range(model.nu):
+        joint = model.actuator(i).trnid[0]
+        slide = model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_SLIDE
+        dof = model.jnt_dofadr[joint]
+        expected = (0.0, 0.0) if slide else (2.0, pytest.approx(0.2))
+        assert (model.dof_damping[dof], model.dof_frictionloss[dof]) == expected, model.joint(joint).name
+
+
 def test_total_mass_is_the_documented_one(spot_models):
     # docs/model.md: Menagerie's 50.34 kg; each prismatic leg adds a 0.5 kg stator and 0.1 kg slider.
     assert summarize(Morphology(0.0), spot_models[0.0]).total_mass_kg == pytest.approx(
