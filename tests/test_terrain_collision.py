@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from morphbench.terrain.generators import ALL_KINDS, evaluation_geometry
+from morphbench.terrain.generators import ALL_KINDS, eval_params, evaluation_geometry, stair_step_m
 from morphbench.terrain.maps import TerrainMap, attach_to_spec, showcase_map, training_map
 from morphbench.terrain.scan import HeightFieldArrays, terrain_height
 
@@ -66,15 +66,15 @@ def every_kind():
     return terrain, xy, _expected_rest_height(terrain, xy)
 
 
-RISER_RAMP_M = 0.025  # evaluation_geometry("stairs_up").resolution_m
-STEP_M = 0.325  # a 0.3 m tread plus its riser's one-cell ramp
+STAIRS_GEOMETRY = evaluation_geometry("stairs_up")
+RISER_RAMP_M = STAIRS_GEOMETRY.resolution_m  # 2.5 cm
+STEP_M = stair_step_m(eval_params("stairs_up"), STAIRS_GEOMETRY)  # a 0.3 m tread plus its ramp
 
 
 @pytest.fixture(scope="module")
 def evaluation_stairs():
     """Both stairs on their evaluation grid (2.5 cm cells: 0.35 m risers at 86°)."""
-    return showcase_map(("stairs_up", "stairs_down"), seed=4, geometry=evaluation_geometry("stairs_up"),
-                        border_m=0.5)
+    return showcase_map(("stairs_up", "stairs_down"), seed=4, geometry=STAIRS_GEOMETRY, border_m=0.5)
 
 
 def _climbing_points(terrain: TerrainMap, rng: np.random.Generator, per_tile: int) -> np.ndarray:
@@ -141,10 +141,9 @@ def test_spheres_rest_on_the_treads_of_the_evaluation_stairs(evaluation_stairs, 
     _assert_rests_on_scan(rest, expected, xy, np.repeat(terrain.kinds, 6))
 
 
-def _riser_stop(terrain: TerrainMap, xy: np.ndarray, z: float) -> float:
+def _riser_stop(arrays: HeightFieldArrays, xy: np.ndarray, z: float) -> float:
     """Where a sphere centred at height z, moving along +x from xy, first touches the scanned
     ground: the first centre position within one radius of the surface profile along its path."""
-    arrays = HeightFieldArrays.from_heightfield(terrain.heightfield)
     path = xy[0] + np.arange(0.0, 0.5, 1e-4)
     ground = np.asarray(terrain_height(arrays, jnp.asarray(np.stack([path, np.full_like(path, xy[1])], -1))))
     for i, centre in enumerate(path):
@@ -177,7 +176,8 @@ def test_spheres_pushed_along_a_tread_stop_at_a_vertical_riser(evaluation_stairs
     model.jnt_stiffness[:] = 0.2
     model.qpos_spring[:] = 1.0
     rest = SETTLE[engine](model, np.zeros(model.nq))
-    stops = np.array([_riser_stop(terrain, p, z) for p, z in zip(xy, centre_z)])
+    arrays = HeightFieldArrays.from_heightfield(terrain.heightfield)
+    stops = np.array([_riser_stop(arrays, p, z) for p, z in zip(xy, centre_z)])
     error = xy[:, 0] + rest - stops
     worst = int(np.argmax(np.abs(error)))
     assert np.abs(error).max() < TOLERANCE_M, f"sphere {worst} stops {error[worst]:+.4f} m from the riser"
