@@ -1,10 +1,11 @@
 """The prepared GPU check: run as is on a GPU machine, one table back.
 
-Usage: python benchmarks/gpu.py [--robots 2048,4096,8192] [--iterations 20] [--backends mjx]
+Usage: python benchmarks/gpu.py [--robots 2048,4096,8192] [--iterations 20] [--backends mjx,warp]
                                 [--strokes 0,0.15] [--steps 50] [--out gpu.md]
 
 1. Env steps/s of the curriculum task (the paper's training map, height scan, every reward term,
-   randomisation, auto-reset) for each GPU engine and robot count: jitted, vmapped `env.step`
+   randomisation, auto-reset) for each GPU engine (MJX's own, and MuJoCo Warp through MJX, which
+   needs `pip install -e ".[warp]"`) and robot count: jitted, vmapped `env.step`
    with random actions, after one compiled warm-up step.
 2. The paper preset (`--preset paper`: 2,048 robots, [512, 256, 128] networks, adaptive KL) for
    each stroke for `--iterations` iterations, with its env steps/s including PPO (from the run's
@@ -35,7 +36,8 @@ def task_steps_per_s(backend: str, robots: int, steps: int, stroke_m: float) -> 
     import morphbench
     from env_throughput import env_steps_per_s  # the same timing as the CPU benchmark (benchmarks/)
 
-    return env_steps_per_s(morphbench.make_env(stroke_m, "curriculum", backend, seed=0), robots, steps)
+    env = morphbench.make_env(stroke_m, "curriculum", backend, seed=0, robots=robots)
+    return env_steps_per_s(env, robots, steps)
 
 
 def training_steps_per_s(backend: str, stroke_m: float, iterations: int, settings: list[str]) -> tuple[float, float, int]:
@@ -59,7 +61,7 @@ def training_steps_per_s(backend: str, stroke_m: float, iterations: int, setting
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--robots", default="2048,4096,8192")
-    parser.add_argument("--backends", default="mjx", help="GPU engines to compare (mjx)")
+    parser.add_argument("--backends", default="mjx,warp", help="GPU engines to compare (mjx, warp)")
     parser.add_argument("--strokes", default="0,0.15")
     parser.add_argument("--steps", type=int, default=50, help="env steps timed per robot count")
     parser.add_argument("--iterations", type=int, default=20, help="PPO iterations of the paper preset per stroke")

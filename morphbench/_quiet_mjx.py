@@ -1,8 +1,9 @@
 """Import MuJoCo XLA without its start-up noise; import this before anything that imports brax or mjx.
 
 mujoco.mjx prints "Failed to import warp" (and mujoco_warp) to stdout on every start when the
-optional MuJoCo Warp is absent, as it is on a CPU install: MJX's own JAX engine needs no Warp, so
-the two lines only confuse. Everything else mjx prints is kept.
+optional NVIDIA Warp is absent (installed only with the `warp` or `test` extra): MJX's own JAX
+engine and MuJoCo C need no Warp, so the two lines only confuse. Everything else mjx prints is kept. Where Warp is installed (the
+"warp" backend), its start-up banner and a line per compiled kernel module are turned off too.
 """
 
 from __future__ import annotations
@@ -19,3 +20,10 @@ with contextlib.redirect_stdout(_captured):
 for _line in _captured.getvalue().splitlines():
     if not _line.startswith(_WARP_NOISE):
         sys.stdout.write(_line + "\n")
+try:
+    import warp
+except ImportError:
+    pass
+else:
+    warp.config.quiet = True
+    warp.config.log_level = warp.LOG_WARNING

@@ -329,7 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)")
     train.add_argument("--seed", default="0", metavar="N", help="seed of networks, envs and randomisation (default 0)")
     train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
-    train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx or mujoco")
+    train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx, mujoco or warp (MuJoCo Warp)")
     train.add_argument("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz")
     train.add_argument("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
                        "statistics (same body and networks), e.g. slopes after flat ground")
@@ -416,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--terrains", metavar="K1,K2", help="evaluation terrains (default all)")
     sweep.add_argument("--eval-runs", metavar="N", help=f"evaluation runs per terrain (default {protocol.runs})")
     sweep.add_argument("--eval-duration", metavar="S", help=f"seconds per evaluation run (default {protocol.duration_s:g})")
-    sweep.add_argument("--backend", metavar="B", help="auto (default: MJX on a GPU, else MuJoCo C), mjx or mujoco")
+    sweep.add_argument("--backend", metavar="B", help="auto (default: MJX on a GPU, else MuJoCo C), mjx, mujoco or warp (MuJoCo Warp)")
     sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep directory")
     sweep.add_argument("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)")
     sweep.add_argument("--executor", default="local", choices=("local", "ray"),

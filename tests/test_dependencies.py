@@ -34,7 +34,7 @@ def test_mujoco_and_mjx_are_the_same_release():
 
 
 def test_no_module_imports_brax_own_ppo_training_loop():
-    # brax 0.14.2's ppo.train calls jax.device_put_replicated, which the pinned jax (0.10) removed:
+    # brax 0.14.2's ppo.train calls jax.device_put_replicated, which jax 0.10 removed:
     # morphbench must drive PPO from Brax's pieces alone (morphbench/train/ppo.py).
     root = Path(__file__).resolve().parent.parent
     sources = [p for folder in ("morphbench", "analysis", "benchmarks", "paper_figures")
@@ -49,3 +49,12 @@ def test_no_module_imports_brax_own_ppo_training_loop():
                 imported |= {alias.name for alias in node.names}
     assert "brax.training.agents.ppo.losses" in imported  # the scan sees the PPO pieces it should
     assert "brax.training.agents.ppo.train" not in imported
+
+
+def test_the_warp_and_test_extras_take_warp_from_the_pinned_mjx():
+    # The suite tests the warp backend (tests/test_warp.py) with the Warp that users install,
+    # which is the one MJX's own `warp` extra names.
+    main = _pins(PYPROJECT["project"]["dependencies"])
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    for extra in ("warp", "test"):
+        assert _pins(extras[extra])["mujoco-mjx[warp]"] == main["mujoco-mjx"]

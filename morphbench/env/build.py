@@ -40,13 +40,15 @@ def make_env(
     *,
     morphology: Morphology | None = None,
     threads: int | None = None,
+    robots: int | None = None,
     **overrides: Any,
 ) -> LocomotionEnv:
     """The locomotion task for Spot with the given prismatic stroke.
 
     terrain: 'curriculum' (the paper's training map), a kind such as 'stairs_up' (a 5 × 5 tiling
-    at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx' or 'mujoco'.
-    seed: draws the randomised worlds. overrides: TaskConfig fields, dotted for sections
+    at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx', 'mujoco' or
+    'warp'. seed: draws the randomised worlds. threads: MuJoCo C's threads. robots: how many robots
+    are stepped at once, which the 'warp' backend sizes its contact buffer for (required there). overrides: TaskConfig fields, dotted for sections
     (e.g. `**{"noise.enabled": False}`).
     """
     config = check_task(apply_overrides(TaskConfig(), overrides))
@@ -67,7 +69,7 @@ def make_env(
     )
     physics = make_backend(
         resolve_backend(backend), model, pool, config.substeps(layout.physics_dt_s),
-        layout.base_body, layout.terrain_geom, threads,
+        layout.base_body, layout.terrain_geom, threads, robots,
     )
     return LocomotionEnv(layout, terrain_map, physics, config, model.key_qpos[0], len(pool), curriculum)
 

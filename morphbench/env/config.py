@@ -14,8 +14,9 @@ from typing import Any
 from morphbench.errors import MorphbenchError
 from morphbench.terrain.generators import TRAINING_KINDS
 
-BACKENDS = ("auto", "mjx", "mujoco")
-"""Physics engines of the task: MJX, MuJoCo C, or auto (MJX on a GPU, else MuJoCo C)."""
+BACKENDS = ("auto", "mjx", "mujoco", "warp")
+"""Physics engines of the task: MJX, MuJoCo C, MuJoCo Warp (through MJX), or auto (MJX on a GPU,
+else MuJoCo C)."""
 
 
 @dataclasses.dataclass(frozen=True)

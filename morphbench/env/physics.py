@@ -1,4 +1,4 @@
-"""Two physics engines behind one small interface.
+"""Three physics engines behind one small interface.
 
 A backend advances a batch of robots by one control step (several physics substeps) at fixed
 joint targets:
@@ -10,7 +10,10 @@ the robot's (friction, base mass) from a fixed `VariantPool`, so both engines si
 randomised worlds. Sensor values are those MuJoCo computed at the start of the last substep
 (mj_step's convention on both engines); actuator forces are the ones applied during it.
 
-- `MjxBackend`: MuJoCo XLA, all in the JAX graph; the choice on a GPU.
+- `MjxBackend`: MuJoCo XLA, all in the JAX graph; the choice on a GPU. With `impl="warp"` the
+  same class runs MuJoCo Warp (NVIDIA Warp kernels called from the JAX graph, `warp-lang` from
+  the `warp` extra): built for many contacts on a GPU; on a CPU its kernels run too, slowly,
+  which is what the agreement tests use.
 - `MujocoBackend`: MuJoCo's C engine; a vmapped call arrives as one `jax.pure_callback` with the
   whole batch, which `mujoco.rollout` steps in parallel threads. The choice on a CPU.
 """
@@ -33,6 +36,7 @@ from mujoco import mjx, rollout
 from morphbench.env.config import BACKENDS
 from morphbench.errors import MorphbenchError
 
+WARP_CONTACTS_PER_ROBOT = 128
 _START_TIME_S = 1.0  # any positive time: MuJoCo C's silent reset on a blow-up sets it back to 0
 
 
@@ -87,13 +91,31 @@ def resolve_backend(backend: str) -> str:
 
 
 class MjxBackend:
-    name = "mjx"
+    """MJX; `impl` picks its engine: "jax" (MJX's own, backend "mjx") or "warp" (MuJoCo Warp)."""
 
     def __init__(self, model: mujoco.MjModel, pool: VariantPool, substeps: int,
-                 base_body: int, terrain_geom: int):
+                 base_body: int, terrain_geom: int, impl: str = "jax", robots: int | None = None):
         self.substeps = substeps
-        self._model = mjx.put_model(model)
-        self._data = mjx.make_data(self._model)
+        self.name = "mjx" if impl == "jax" else "warp"
+        if impl == "warp":
+            _check_warp()
+            if robots is None:
+                raise MorphbenchError("The warp backend sizes its contact buffer for a number of robots: pass robots=N.")
+            # Warp keeps the contacts of every robot in one buffer: robots past its end lose theirs
+            # (Warp warns). 128 per robot is MuJoCo Warp's own per-world default for this model
+            # with a height field (48 on a plane).
+            self._data = mjx.make_data(model, impl="warp", naconmax=robots * WARP_CONTACTS_PER_ROBOT)
+            self._model = mjx.put_model(model, impl="warp")
+            # Warp prints a line whenever the solver or its line search stops at the model's
+            # iteration limit, where MuJoCo C stops silently at the same limit (docs/model.md: the
+            # solver's is converged). Its other warnings stay on, a contact-buffer overflow among them.
+            overflow = _warp_overflow()
+            quiet = self._model.opt._impl.warn_overflow & ~int(overflow.ITERATIONS | overflow.LS_ITERATIONS)
+            self._model = self._model.tree_replace({"opt._impl.warn_overflow": quiet})
+        else:
+            # Named, not left to MJX: where Warp is installed MJX may otherwise pick it on a GPU.
+            self._model = mjx.put_model(model, impl="jax")
+            self._data = mjx.make_data(self._model)
         friction = np.repeat(np.asarray(model.geom_friction)[None], len(pool), axis=0)
         friction[:, terrain_geom, 0] = pool.friction
         mass = np.repeat(np.asarray(model.body_mass)[None], len(pool), axis=0)
@@ -171,9 +193,28 @@ class MujocoBackend:
         self._runner.close()
 
 
+def _warp_overflow():
+    from mujoco.mjx.warp import mujoco_warp
+
+    return mujoco_warp.OverflowType
+
+
+def _check_warp() -> None:
+    try:
+        import warp  # noqa: F401
+    except ImportError as error:
+        raise MorphbenchError(
+            'The "warp" backend needs NVIDIA Warp: pip install -e ".[warp]" (warp-lang).'
+        ) from error
+
+
 def make_backend(name: str, model: mujoco.MjModel, pool: VariantPool, substeps: int,
-                 base_body: int, terrain_geom: int, threads: int | None = None) -> PhysicsBackend:
+                 base_body: int, terrain_geom: int, threads: int | None = None,
+                 robots: int | None = None) -> PhysicsBackend:
+    """threads: MuJoCo C's rollout threads; robots: the batch the warp backend is sized for."""
     name = resolve_backend(name)
     if name == "mjx":
         return MjxBackend(model, pool, substeps, base_body, terrain_geom)
+    if name == "warp":
+        return MjxBackend(model, pool, substeps, base_body, terrain_geom, impl="warp", robots=robots)
     return MujocoBackend(model, pool, substeps, base_body, terrain_geom, threads)

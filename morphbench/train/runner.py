@@ -180,7 +180,7 @@ def train(
         raise MorphbenchError(f"{str(run_dir)!r} already holds a run; pass --resume to continue it.")
     morphology = body if isinstance(body, Morphology) else Morphology(body)
     env = make_env(morphology.stroke_m, config.terrain, backend, seed, morphology=morphology,
-                   **dict(config.task_overrides))
+                   robots=config.ppo.num_envs, **dict(config.task_overrides))
     record = config_record(morphology, config, seed, env.backend, env)
     if init_from is not None:
         warm_state, record["init_from"] = _warm_start(init_from, morphology, record)
