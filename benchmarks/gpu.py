@@ -13,7 +13,8 @@ Usage: python benchmarks/gpu.py [--robots 2048,4096,8192] [--iterations 20] [--b
 
 Everything prints as one Markdown table (and goes to --out). Offline: it needs only the installed
 package, which `benchmarks/gpu_wheels.sh` carries as wheels to a machine with no package index
-(`download` where there is one, `run` there). On a CPU it runs too, with small counts, to check the script itself:
+(`download` where there is one, `run` there). On a CPU it runs too, with small counts, to check
+the script itself:
 
     python benchmarks/gpu.py --robots 16 --iterations 2 --steps 5 --strokes 0 \
         --set ppo.num_envs=16 --set ppo.unroll_length=4

@@ -2,8 +2,9 @@
 
 mujoco.mjx prints "Failed to import warp" (and mujoco_warp) to stdout on every start when the
 optional NVIDIA Warp is absent (installed only with the `warp` or `test` extra): MJX's own JAX
-engine and MuJoCo C need no Warp, so the two lines only confuse. Everything else mjx prints is kept. Where Warp is installed (the
-"warp" backend), its start-up banner and a line per compiled kernel module are turned off too.
+engine and MuJoCo C need no Warp, so the two lines only confuse. Everything else mjx prints is
+kept. Where Warp is installed (the "warp" backend), its start-up banner and a line per compiled
+kernel module are turned off too.
 """
 
 from __future__ import annotations

@@ -16,31 +16,11 @@ from morphbench.env import wrap_for_training
 from morphbench.env.observation import part_slices
 from morphbench.errors import MorphbenchError
 
+from env_runner import Runner
+
 QUIET = {"noise.enabled": False, "randomization.enabled": False, "auto_reset": False}
 # jit compiles once per batch size, so every test of an env uses the same number of robots.
 FLAT_ROBOTS, CURRICULUM_ROBOTS = 2, 8
-
-
-@dataclasses.dataclass
-class Runner:
-    """An env with its jitted, vmapped reset and step (compiled once per env)."""
-
-    env: morphbench.env.LocomotionEnv
-
-    def __post_init__(self):
-        self.reset = jax.jit(jax.vmap(self.env.reset))
-        self.step = jax.jit(jax.vmap(self.env.step))
-
-    def start(self, num_envs: int, seed: int = 0):
-        return self.reset(jax.random.split(jax.random.PRNGKey(seed), num_envs))
-
-    def hold(self, state, steps: int, action=0.0):
-        trajectory = []
-        for i in range(steps):
-            value = action(i) if callable(action) else action
-            state = self.step(state, jnp.full((state.obs.shape[0], self.env.action_size), value))
-            trajectory.append(state)
-        return state, trajectory
 
 
 @pytest.fixture(scope="module")
@@ -165,10 +145,7 @@ def test_randomisation_changes_between_episodes_and_acts_on_the_physics(curricul
     assert np.ptp(pool_mass) > 5.0 and np.all(np.abs(np.array(pool_mass) - env.layout.base_mass_kg) <= 5.0)
     # Robot 0 in two worlds: with a heavier base it sinks faster in one control step.
     light, heavy = int(np.argmin(pool_mass)), int(np.argmax(pool_mass))
-    same_start = jax.tree.map(lambda x: jnp.broadcast_to(x[:1], x.shape), state)
-    variants = jnp.array([light, heavy] * (CURRICULUM_ROBOTS // 2))
-    after = curriculum_env.step(same_start.replace(info={**same_start.info, "variant": variants}),
-                                jnp.zeros((CURRICULUM_ROBOTS, env.action_size)))
+    after = curriculum_env.first_robot_in_worlds(state, [light, heavy] * (CURRICULUM_ROBOTS // 2))
     assert float(after.pipeline_state.qvel[1, 2]) < float(after.pipeline_state.qvel[0, 2])
 
 

@@ -1,15 +1,18 @@
 """MuJoCo Warp (MJX's `impl="warp"`, the "warp" backend) against MuJoCo C, on the curriculum's
 height fields with the randomised worlds on: the contact-rich case Warp is built for. On a CPU,
-Warp compiles its kernels for a few minutes, so one env per engine is built for the module."""
+Warp compiles its kernels for about two minutes the first time, so one env per engine is built
+for the module."""
 
 from __future__ import annotations
 
-import jax
-import jax.numpy as jnp
+import mujoco
 import numpy as np
 import pytest
 
 import morphbench
+from morphbench.errors import MorphbenchError
+
+from env_runner import Runner
 
 pytest.importorskip("warp", reason='the "warp" backend needs warp-lang (pip install -e ".[test]")')
 
@@ -20,28 +23,16 @@ ROBOTS = 8
 
 @pytest.fixture(scope="module")
 def engines():
-    runners = {}
-    for backend in ("warp", "mujoco"):
-        env = morphbench.make_env(0.15, "curriculum", backend, seed=3, robots=ROBOTS, **SETTINGS)
-        runners[backend] = (env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)))
-    return runners
+    return {backend: Runner(morphbench.make_env(0.15, "curriculum", backend, seed=3, robots=ROBOTS, **SETTINGS))
+            for backend in ("warp", "mujoco")}
 
 
-def _wiggle(engine, steps: int):
-    env, reset, step = engine
-    state = reset(jax.random.split(jax.random.PRNGKey(2), ROBOTS))
-    trajectory = []
-    for i in range(steps):
-        action = jnp.full((ROBOTS, env.action_size), 0.2 * np.sin(0.1 * i))
-        state = step(state, action)
-        trajectory.append(state)
-    return trajectory
+def _wiggle(runner: Runner, steps: int):
+    return runner.hold(runner.start(ROBOTS, seed=2), steps, lambda i: 0.2 * np.sin(0.1 * i))[1]
 
 
 def test_warp_agrees_with_mujoco_on_the_curriculum_height_fields(engines):
-    import mujoco
-
-    warp_env, c_env = engines["warp"][0], engines["mujoco"][0]
+    warp_env, c_env = engines["warp"].env, engines["mujoco"].env
     assert warp_env.backend == "warp"
     assert c_env.physics._model.geom_type[c_env.layout.terrain_geom] == mujoco.mjtGeom.mjGEOM_HFIELD
     steps = warp_env.config.steps(1.0)
@@ -66,24 +57,15 @@ def test_warp_agrees_with_mujoco_on_the_curriculum_height_fields(engines):
 
 
 def test_warp_applies_each_robots_base_mass(engines):
-    env, reset, step = engines["warp"]
-    state = reset(jax.random.split(jax.random.PRNGKey(1), ROBOTS))
-    pool_mass = [m.body_mass[env.layout.base_body] for m in _c_variants(engines)]
+    warp = engines["warp"]
+    # The same pool (seed 3) as MuJoCo C's, whose variants are MjModels to read the masses from.
+    pool_mass = [m.body_mass[warp.env.layout.base_body] for m in engines["mujoco"].env.physics._variants]
     light, heavy = int(np.argmin(pool_mass)), int(np.argmax(pool_mass))
-    same_start = jax.tree.map(lambda x: jnp.broadcast_to(x[:1], x.shape), state)
-    variants = jnp.array([light, heavy] * (ROBOTS // 2))
-    after = step(same_start.replace(info={**same_start.info, "variant": variants}),
-                 jnp.zeros((ROBOTS, env.action_size)))
+    after = warp.first_robot_in_worlds(warp.start(ROBOTS, seed=1), [light, heavy] * (ROBOTS // 2))
     # Robot 0 in two worlds: with the heavier base it sinks faster in one control step.
     assert float(after.pipeline_state.qvel[1, 2]) < float(after.pipeline_state.qvel[0, 2])
 
 
-def _c_variants(engines):
-    return engines["mujoco"][0].physics._variants  # the same pool, seed 3, as the Warp engine's
-
-
 def test_warp_without_a_robot_count_is_refused_in_one_sentence():
-    from morphbench.errors import MorphbenchError
-
     with pytest.raises(MorphbenchError, match="robots=N"):
         morphbench.make_env(0.0, "flat", "warp")

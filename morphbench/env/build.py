@@ -48,8 +48,8 @@ def make_env(
     terrain: 'curriculum' (the paper's training map), a kind such as 'stairs_up' (a 5 × 5 tiling
     at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx', 'mujoco' or
     'warp'. seed: draws the randomised worlds. threads: MuJoCo C's threads. robots: how many robots
-    are stepped at once, which the 'warp' backend sizes its contact buffer for (required there). overrides: TaskConfig fields, dotted for sections
-    (e.g. `**{"noise.enabled": False}`).
+    are stepped at once, which the 'warp' backend sizes its contact buffer for (required there).
+    overrides: TaskConfig fields, dotted for sections (e.g. `**{"noise.enabled": False}`).
     """
     config = check_task(apply_overrides(TaskConfig(), overrides))
     morphology = morphology or Morphology(stroke_m)

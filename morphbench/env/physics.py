@@ -109,7 +109,9 @@ class MjxBackend:
             # Warp prints a line whenever the solver or its line search stops at the model's
             # iteration limit, where MuJoCo C stops silently at the same limit (docs/model.md: the
             # solver's is converged). Its other warnings stay on, a contact-buffer overflow among them.
-            overflow = _warp_overflow()
+            from mujoco.mjx.warp import mujoco_warp
+
+            overflow = mujoco_warp.OverflowType
             quiet = self._model.opt._impl.warn_overflow & ~int(overflow.ITERATIONS | overflow.LS_ITERATIONS)
             self._model = self._model.tree_replace({"opt._impl.warn_overflow": quiet})
         else:
@@ -191,12 +193,6 @@ class MujocoBackend:
 
     def close(self) -> None:
         self._runner.close()
-
-
-def _warp_overflow():
-    from mujoco.mjx.warp import mujoco_warp
-
-    return mujoco_warp.OverflowType
 
 
 def _check_warp() -> None:
