@@ -82,3 +82,28 @@ def killed_sweep(tmp_path_factory):
         kills.append({"delay_s": delay_s, "done_before": done, "files": files, "killed": True})
     final = subprocess.run(command, capture_output=True, text=True, env=env, timeout=900)
     return out, kills, final
+
+
+SMOKE_SWEEP_GROUP = "smoke_sweep"
+"""The xdist group of every test that reads the SIGKILLed smoke sweep: built once, on one worker."""
+LAST_FILES = ("test_learning.py",)
+"""Scheduled last: the longest file (minutes of PPO on both cores) then runs nearly alone. Run beside
+the other worker it took 853 s instead of 467 s, and the whole suite 1,236 s instead of 1,115 s."""
+
+
+def pytest_collection_modifyitems(config, items):
+    """Each test file is one xdist group (its module fixtures built once), except that the tests of
+    the killed smoke sweep form one group wherever they are. Scheduled in this order (with
+    --no-loadscope-reorder): the smoke sweep first (the longest unit but one), the learning test
+    last."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            uses_sweep = "killed_sweep" in getattr(item, "fixturenames", ())
+            item.add_marker(pytest.mark.xdist_group(SMOKE_SWEEP_GROUP if uses_sweep else item.path.name))
+
+    def rank(item) -> int:
+        if item.path.name in LAST_FILES:
+            return 2
+        return 0 if item.get_closest_marker("xdist_group").args[0] == SMOKE_SWEEP_GROUP else 1
+
+    items.sort(key=rank)  # stable: the order within each rank is kept

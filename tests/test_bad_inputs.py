@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import SMOKE_SWEEP_GROUP
 from morphbench.cli import main
 
 BAD_NUMBERS = ["nan", "inf", "-inf", "abc", "", "1e400", "٣", "1_0", "0x10", "--", "1,5"]
@@ -173,7 +174,9 @@ def _cases() -> list:
     cases = []
 
     def add(name, argv, setup=None, needs=(), expect=None):
-        cases.append(pytest.param(argv, setup, needs, expect, id=name))
+        # Cases that copy the killed smoke sweep run on the worker that builds it (tests/conftest.py).
+        marks = [pytest.mark.xdist_group(SMOKE_SWEEP_GROUP)] if "sweep" in needs else []
+        cases.append(pytest.param(argv, setup, needs, expect, id=name, marks=marks))
 
     # model
     for value in BAD_NUMBERS + ["-0.05", "0.31", "1e-400x"]:

@@ -162,11 +162,13 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
+    # On flat ground (a plane): the evaluation tilings' 2,401 × 2,401 height fields take 3–4 s a
+    # frame in software OpenGL, 100 s for this one-second video.
     import imageio.v2 as imageio
 
     video, strip = tmp_path / "walk.mp4", tmp_path / "strip.png"
     result = subprocess.run(
-        [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "stairs_down", "--duration", "1",
+        [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "flat", "--duration", "1",
          "--out", str(video), "--snapshots", str(strip)], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
     frames = imageio.mimread(video)

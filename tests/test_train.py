@@ -209,29 +209,29 @@ def test_missing_and_corrupt_checkpoints_are_clear_errors(smoke_run, tmp_path, c
 def test_kill_and_resume_gives_a_continuous_metrics_file(tmp_path):
     run_dir = tmp_path / "killed"
     command = [sys.executable, "-m", "morphbench", "train", "--stroke", "0", "--preset", "smoke", "--out",
-               str(run_dir), "--backend", "mujoco", "--set", "iterations=160", "--set", "checkpoint_every=25"]
+               str(run_dir), "--backend", "mujoco", "--set", "iterations=80", "--set", "checkpoint_every=10"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 240
     while time.time() < deadline:  # kill it between checkpoints, mid-run
         rows = _rows(run_dir) if (run_dir / "metrics.csv").exists() else []
-        if len(rows) >= 60:
+        if len(rows) >= 30:
             break
         time.sleep(0.2)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
     before = _rows(run_dir)
-    assert 60 <= len(before) < 160, "the run was not killed mid-way"
+    assert 30 <= len(before) < 80, "the run was not killed mid-way"
     saved, _ = load_training_state(run_dir, "latest")
     saved_iteration = int(saved.iteration)
-    assert saved_iteration % 25 == 0 and saved_iteration <= len(before)
+    assert saved_iteration % 10 == 0 and saved_iteration <= len(before)
 
     resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     assert f"resuming from iteration {saved_iteration}" in resumed.stdout
     after = _rows(run_dir)
-    assert [int(r["iteration"]) for r in after] == list(range(1, 161))  # none missing, none twice
+    assert [int(r["iteration"]) for r in after] == list(range(1, 81))  # none missing, none twice
     assert after[:saved_iteration] == before[:saved_iteration]  # the saved history is untouched
-    assert [int(r["env_steps"]) for r in after] == [256 * i for i in range(1, 161)]
+    assert [int(r["env_steps"]) for r in after] == [256 * i for i in range(1, 81)]
     assert float(after[saved_iteration]["wall_s"]) > float(after[saved_iteration - 1]["wall_s"])
 
 
