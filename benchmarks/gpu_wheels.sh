@@ -11,8 +11,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-mode=${1:?"download or run"}
-wheels=${2:?"the wheel folder"}
+usage() {
+    echo "usage: gpu_wheels.sh download WHEELS [PYTHON_VERSION] [EXTRAS] | run WHEELS [gpu.py options]" >&2
+    exit 2
+}
+
+[ $# -ge 2 ] || usage
+mode=$1
+wheels=$2
 
 case "$mode" in
 download)
@@ -34,12 +40,15 @@ run)
     shift 2
     extras=${GPU_WHEELS_EXTRAS:-cuda,warp}
     venv=${GPU_WHEELS_VENV:-/tmp/morphbench-gpu-venv}
+    if ! ls "$wheels"/morphbench-*.whl > /dev/null 2>&1; then  # before the venv: nothing half-made
+        echo "error: $wheels holds no morphbench wheel; gather one with: gpu_wheels.sh download $wheels" >&2
+        exit 2
+    fi
     python3 -m venv "$venv"
     "$venv/bin/python" -m pip install --quiet --no-index --find-links "$wheels" "morphbench[$extras]"
     "$venv/bin/python" benchmarks/gpu.py "$@"
     ;;
 *)
-    echo "usage: gpu_wheels.sh download WHEELS [PYTHON_VERSION] [EXTRAS] | run WHEELS [gpu.py options]" >&2
-    exit 2
+    usage
     ;;
 esac
