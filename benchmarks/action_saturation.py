@@ -17,14 +17,15 @@ from harness import checked_runs, run
 
 from morphbench import robot_names as names
 from morphbench import rundir
-from morphbench.evaluate import protocol
-from morphbench.train.policy import load_policy
 
 SATURATED = 0.95
 RUNS, DURATION_S, SEED = 5, 10.0, 0
 
 
 def saturation(run_dir: str, record: dict, kind: str) -> dict[str, float]:
+    from morphbench.evaluate import protocol
+    from morphbench.train.policy import load_policy
+
     policy, body = load_policy(run_dir, "best"), rundir.morphology(record)
     actions = []
 

@@ -16,10 +16,8 @@ from pathlib import Path
 import jax.numpy as jnp
 from harness import run
 
-import morphbench.evaluate.protocol as protocol
 from morphbench import rundir
 from morphbench.terrain.scan import ScanGrid
-from morphbench.train.policy import read_run_config
 
 SCAN = ScanGrid()
 CENTRE = (SCAN.points_forward // 2) * SCAN.points_sideways + SCAN.points_sideways // 2
@@ -36,6 +34,8 @@ def blinded(policy, scan: slice):
 
 def scan_slice(record: dict) -> slice:
     """Where the height scan sits in this run's observation."""
+    import morphbench.evaluate.protocol as protocol
+
     env = protocol.evaluation_env(rundir.morphology(record), "eval:flat", 0, protocol.run_task(record))[0]
     return env.observation_slices["heights"]
 
@@ -47,7 +47,9 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrains", default="smooth_slope")
     args = parser.parse_args()
-    scan = scan_slice(read_run_config(args.run_dir))  # a clear error before anything is copied
+    scan = scan_slice(rundir.read_record(args.run_dir))  # a clear error before anything is copied
+    import morphbench.evaluate.protocol as protocol
+
     for mode in ("seen", "blind"):
         out = args.out_dir / mode
         if out.exists():

@@ -17,14 +17,15 @@ from harness import checked_runs, run
 
 from morphbench import robot_names as names
 from morphbench import rundir
-from morphbench.evaluate import protocol
 from morphbench.evaluate.cot import STANDARD_GRAVITY
-from morphbench.train.policy import load_policy
 
 JOINT_TYPES = (*names.REVOLUTE_JOINT_SUFFIXES, names.SLIDE_JOINT_SUFFIX)
 
 
 def cot_by_joint(run_dir: str, record: dict, terrain: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> dict:
+    from morphbench.evaluate import protocol
+    from morphbench.train.policy import load_policy
+
     body = rundir.morphology(record)
     data = protocol.rollout(load_policy(run_dir, "latest"), body, terrain, runs, duration_s, seed,
                             protocol.run_task(record))

@@ -1,7 +1,9 @@
 """What the benchmark scripts share: timing a jitted call, a preset's learner, a rollout's summary,
 and one-sentence errors.
 
-The scripts run as `python benchmarks/NAME.py`, which puts this folder on the import path.
+The scripts run as `python benchmarks/NAME.py`, which puts this folder on the import path. Each
+imports JAX, MuJoCo and Brax (5–10 s) only where it first needs them, after its arguments and
+run directories are checked, so a bad input is refused at once.
 """
 
 from __future__ import annotations
@@ -10,18 +12,17 @@ import sys
 import time
 from typing import Callable
 
-import jax
 import numpy as np
 
-from morphbench.env import wrap_for_training
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.settings import Protocol
-from morphbench.train.policy import read_run_config
-from morphbench.train.ppo import Learner
 
 
 def seconds_per_call(function: Callable, repeats: int) -> float:
     """Mean wall time of `function()` after one call that compiles it, waiting for its results."""
+    import jax
+
     jax.block_until_ready(function())
     start = time.perf_counter()
     for _ in range(repeats):
@@ -31,6 +32,11 @@ def seconds_per_call(function: Callable, repeats: int) -> float:
 
 def preset_learner(env, ppo):
     """The learner a training of `ppo` would build on `env`, its initial state (seed 0) and reset robots."""
+    import jax
+
+    from morphbench.env import wrap_for_training
+    from morphbench.train.ppo import Learner
+
     learner = Learner(wrap_for_training(env), ppo)
     return learner, learner.init(0), learner.reset_envs(jax.random.PRNGKey(1))
 
@@ -50,7 +56,7 @@ def checked_runs(run_dirs, terrains: str = "all", runs: int = 5) -> tuple[dict[s
     """Each run's record, read once, and the protocol's terrains and run count checked: a bad input is
     one sentence (through `run`) before any rollout."""
     checked = Protocol(terrains, runs).checked()
-    return {run_dir: read_run_config(run_dir) for run_dir in run_dirs}, checked
+    return {run_dir: rundir.read_record(run_dir) for run_dir in run_dirs}, checked
 
 
 def run(main: Callable[[], None]) -> None:

@@ -23,7 +23,6 @@ from harness import run  # noqa: E402
 
 from morphbench import rundir  # noqa: E402
 from morphbench.errors import MorphbenchError  # noqa: E402
-from morphbench.train.policy import read_run_config  # noqa: E402
 
 PANELS = (
     ("tracking_lin_vel", "linear-velocity tracking (0–1)"),
@@ -80,7 +79,7 @@ def main() -> None:
         raise MorphbenchError(f"Give each run as LABEL=RUN_DIR, got {' '.join(args.runs)!r}.")
     runs = {label: Path(path) for label, path in (item.split("=", 1) for item in args.runs)}
     for path in runs.values():
-        read_run_config(path)  # a clear error before any figure is drawn
+        rundir.read_record(path)  # a clear error before any figure is drawn
     plot(runs, args.out)
     print(table(runs))
     print(f"wrote {args.out}")

@@ -14,16 +14,13 @@ from __future__ import annotations
 
 import argparse
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 from harness import checked_runs, run
+
 from morphbench import rundir
-from morphbench.evaluate import protocol
-from morphbench.evaluate.settings import POLICY_ACTIONS
 from morphbench.errors import MorphbenchError
+from morphbench.evaluate.settings import POLICY_ACTIONS
 from morphbench.terrain.generators import parse_terrains
-from morphbench.train.policy import load_policy, load_sampling_policy
 
 SPEEDS_MPS = (0.3, 0.5, 0.7, 1.0)
 ROBOTS, STEPS, SETTLE_STEPS = 16, 500, 50
@@ -31,6 +28,11 @@ ROBOTS, STEPS, SETTLE_STEPS = 16, 500, 50
 
 def forward_speeds(policy, record: dict, sampled: bool) -> list[tuple[float, float]]:
     """(mean vx, mean within-run std of vx) at each of SPEEDS_MPS."""
+    import jax
+    import jax.numpy as jnp
+
+    from morphbench.evaluate import protocol
+
     env, reset, step, _ = protocol.evaluation_env(rundir.morphology(record), "flat", 0, protocol.run_task(record),
                                                   spawn_at_centre=False)
     out = []
@@ -58,6 +60,9 @@ def main() -> None:
     if len(parse_terrains(args.terrain)) != 1:
         raise MorphbenchError("--terrain takes one terrain kind.")
     records, checked = checked_runs(args.run_dirs, args.terrain, args.runs)
+    from morphbench.evaluate import protocol
+    from morphbench.train.policy import load_policy, load_sampling_policy
+
     print("| run | action | " + " | ".join(f"{s} m/s: vx (std)" for s in SPEEDS_MPS) + " |")
     print("| --- | --- | " + " | ".join("---" for _ in SPEEDS_MPS) + " |")
     for run_dir, record in records.items():

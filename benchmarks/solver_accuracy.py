@@ -19,17 +19,13 @@ import argparse
 import copy
 import platform
 
-import jax
-import jax.numpy as jnp
 import mujoco
 import numpy as np
 from harness import checked_runs, run
 from mujoco import rollout
 
 from morphbench import rundir, validate
-from morphbench.evaluate.protocol import evaluation_env, run_task
 from morphbench.evaluate.settings import MAX_WALK_ROBOTS
-from morphbench.train.policy import load_policy
 
 SETTINGS = {  # name: (timestep_s, solver iterations, line-search iterations)
     "task (5 ms, 4/8 it.)": (0.005, 4, 8),
@@ -41,6 +37,12 @@ SETTINGS = {  # name: (timestep_s, solver iterations, line-search iterations)
 
 def record_gait(run_dir: str, record: dict, robots: int, seconds: float):
     """The policy walking forward: start states, targets per control step, the model, control dt."""
+    import jax
+    import jax.numpy as jnp
+
+    from morphbench.evaluate.protocol import evaluation_env, run_task
+    from morphbench.train.policy import load_policy
+
     env, reset, step, _ = evaluation_env(rundir.morphology(record), "flat", 0, run_task(record),
                                          spawn_at_centre=False)
     policy = load_policy(run_dir, "latest")
