@@ -140,32 +140,25 @@ def test_a_different_sweep_into_the_same_directory_is_refused(killed_and_resumed
     assert both.returncode == 2 and "not both" in both.stderr
 
 
-def test_ray_executor_runs_a_two_run_sweep_on_a_local_ray(tmp_path):
-    pytest.importorskip("ray")
-    out = tmp_path / "ray"
-    result = morphbench("sweep", "--strokes", "0,0.15", "--preset", "smoke", "--set", "iterations=2",
-                        "--backend", "mujoco", "--terrains", "flat", "--eval-runs", "1", "--eval-duration", "1",
-                        "--executor", "ray", "--out", str(out))
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    assert "ray: " in result.stdout
-    status = pd.read_csv(out / "status.csv")
-    assert set(status["state"]) == {"done"} and list(status["iterations_done"]) == [2, 2]
-    for name in status["run"]:
-        cot = pd.read_csv(out / "runs" / name / "eval" / "cot.csv")
-        assert len(cot) == 1 and np.isfinite(cot["duration_s"]).all()
-
-
-def test_a_sweep_along_the_foot_radius_runs_end_to_end_through_the_report(tmp_path):
+def test_a_sweep_along_the_foot_radius_runs_end_to_end_on_a_local_ray_through_the_report(tmp_path):
     """Another co-design axis than the stroke: each body is built, trained, evaluated and compared
-    along that axis (two smoke runs)."""
+    along that axis (two smoke runs). The runs go through the Ray executor, on a local Ray started
+    by the sweep (the killed smoke sweep covers the local executor): one sweep tests both, as two
+    sweeps cost a minute more of start-ups and compiles."""
+    pytest.importorskip("ray")
     out = tmp_path / "feet"
     result = morphbench("sweep", "--strokes", "0.15", "--foot-radii", "0.036,0.05", "--preset", "smoke", "--set",
                         "iterations=2", "--backend", "mujoco", "--terrains", "flat", "--eval-runs", "2",
-                        "--eval-duration", "1", "--out", str(out))
+                        "--eval-duration", "1", "--executor", "ray", "--out", str(out))
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "ray: " in result.stdout
     assert "(stroke 0.15 m, foot radius 0.05 m, seed 0)" in result.stdout
     status = pd.read_csv(out / "status.csv")
     assert list(status["run"]) == ["0.15-s0", "0.15-foot0.05-s0"] and set(status["state"]) == {"done"}
+    assert list(status["iterations_done"]) == [2, 2]
+    for name in status["run"]:
+        cot = pd.read_csv(out / "runs" / name / "eval" / "cot.csv")
+        assert len(cot) == 2 and np.isfinite(cot["duration_s"]).all()
     wide = out / "runs" / "0.15-foot0.05-s0"
     record = json.loads((wide / "config.json").read_text())
     assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.05, "actuator_mass_kg": 0.5, "slide_force_n": 500.0,
