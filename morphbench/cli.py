@@ -182,7 +182,7 @@ def _command_play(args: argparse.Namespace) -> None:
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
     duration_s = validate.number(args.duration, "duration", 0.0, MAX_VIDEO_S, low_open=True)
-    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint)
+    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print)
     if video is not None:
         write_video(frames, video)
         print(f"wrote {video} ({len(frames)} frames)")

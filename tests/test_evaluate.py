@@ -162,15 +162,16 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
-    # On flat ground (a plane): the evaluation tilings' 2,401 × 2,401 height fields take 3–4 s a
-    # frame in software OpenGL, 100 s for this one-second video.
+    # On a height field, drawn around the robot's path (the whole field is the slow part of software
+    # OpenGL: tests/test_terrain.py checks that the window is the same ground).
     import imageio.v2 as imageio
 
     video, strip = tmp_path / "walk.mp4", tmp_path / "strip.png"
     result = subprocess.run(
-        [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "flat", "--duration", "1",
+        [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "wavy", "--duration", "1",
          "--out", str(video), "--snapshots", str(strip)], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr[-2000:]
+    assert "rendered 25 of 25 frames" in result.stdout
     frames = imageio.mimread(video)
     assert len(frames) >= 20 and frames[0].shape == (480, 640, 3)
     assert np.abs(frames[0].astype(float) - frames[-1].astype(float)).mean() > 0.5  # the robot moved

@@ -245,6 +245,30 @@ def test_evaluation_map_is_a_five_by_five_tiling_with_the_centre_at_the_origin()
     assert not np.array_equal(tiles[0], tiles[1])  # each tile draws its own obstacles
 
 
+def test_a_window_of_a_height_field_is_the_same_ground_where_mujoco_sees_it():
+    # What `morphbench play` draws instead of the whole field: each vertex at its world place.
+    field = evaluation_map("rough_slope", seed=2).heightfield
+    window = field.window((-3.04, 1.5), (2.5, 7.0))
+    assert window.resolution_m == field.resolution_m
+    assert window.origin_xy_m[0] <= -3.04 and window.origin_xy_m[1] <= 1.5
+    width, depth = window.extent_xy_m
+    assert window.origin_xy_m[0] + width >= 2.5 and window.origin_xy_m[1] + depth >= 7.0
+    assert window.heights_m.size < field.heights_m.size / 50
+    scenes = []
+    for heights in (field, window):
+        spec = mujoco.MjSpec()
+        attach_to_spec(spec, heights)
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        scenes.append((model, data))
+    points = np.random.default_rng(0).uniform((-3.0, 1.5), (2.5, 7.0), size=(40, 2))
+    for xy in points:
+        assert _ray_down(*scenes[1], xy) == pytest.approx(_ray_down(*scenes[0], xy), abs=1e-4)
+    edge = field.window((-1e3, -1e3), (-1e3 + 0.01, -1e3 + 0.01))  # beyond the field: its corner cell
+    assert edge.heights_m.shape == (2, 2) and edge.origin_xy_m == field.origin_xy_m
+
+
 # --- the height scan --------------------------------------------------------------------------
 
 

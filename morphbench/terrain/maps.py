@@ -61,6 +61,17 @@ class HeightField:
         """Memory of the heights as MuJoCo (and MJX) store them: one float32 per vertex."""
         return self.heights_m.size * 4
 
+    def window(self, low_xy_m: tuple[float, float], high_xy_m: tuple[float, float]) -> HeightField:
+        """The vertices within [low, high] in world x and y (at least one cell, within the field), at
+        their world positions: the same ground, cut smaller."""
+        (x0, y0), step = self.origin_xy_m, self.resolution_m
+        nrow, ncol = self.heights_m.shape
+        j0 = min(ncol - 2, max(0, int(np.floor((low_xy_m[0] - x0) / step))))
+        i0 = min(nrow - 2, max(0, int(np.floor((low_xy_m[1] - y0) / step))))
+        j1 = min(ncol - 1, max(j0 + 1, int(np.ceil((high_xy_m[0] - x0) / step))))
+        i1 = min(nrow - 1, max(i0 + 1, int(np.ceil((high_xy_m[1] - y0) / step))))
+        return HeightField(self.heights_m[i0:i1 + 1, j0:j1 + 1], step, (x0 + j0 * step, y0 + i0 * step))
+
     def mujoco_hfield(self) -> tuple[np.ndarray, list[float], float]:
         """Normalised data in [0, 1], MuJoCo's `size` (rx, ry, z range, base) and the geom's z."""
         low, high = float(self.heights_m.min()), float(self.heights_m.max())
