@@ -29,8 +29,8 @@ from morphbench.train.policy import load_policy, read_run_config
 VIDEO_FPS = 25  # every second control step at 50 Hz
 RENDER_MARGIN_M = 10.0
 """Terrain drawn beyond the robot's path on each side. Software OpenGL draws every triangle of a
-height field: the evaluation stairs' 2,401 × 2,401 grid took 4.1 s a frame, a 20 m square of it
-0.5 s (docs/evaluation.md). From the tracking camera, ground farther than this is a thin strip."""
+height field: the evaluation stairs' 2,401 × 2,401 grid took 4.1 s a frame, a 24 m square of it
+0.67 s (docs/evaluation.md). From the tracking camera, ground farther than this is a thin strip."""
 
 
 def render_model(env, morphology: Morphology, base_xy_m: np.ndarray) -> mujoco.MjModel:
