@@ -254,14 +254,7 @@ def test_a_window_of_a_height_field_is_the_same_ground_where_mujoco_sees_it():
     width, depth = window.extent_xy_m
     assert window.origin_xy_m[0] + width >= 2.5 and window.origin_xy_m[1] + depth >= 7.0
     assert window.heights_m.size < field.heights_m.size / 50
-    scenes = []
-    for heights in (field, window):
-        spec = mujoco.MjSpec()
-        attach_to_spec(spec, heights)
-        model = spec.compile()
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        scenes.append((model, data))
+    scenes = [_terrain_scene(heights) for heights in (field, window)]
     points = np.random.default_rng(0).uniform((-3.0, 1.5), (2.5, 7.0), size=(40, 2))
     for xy in points:
         assert _ray_down(*scenes[1], xy) == pytest.approx(_ray_down(*scenes[0], xy), abs=1e-4)
@@ -272,14 +265,19 @@ def test_a_window_of_a_height_field_is_the_same_ground_where_mujoco_sees_it():
 # --- the height scan --------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def curriculum_scene(curriculum):
+def _terrain_scene(heightfield):
+    """A scene of the terrain alone, its kinematics computed: (model, data) for `_ray_down`."""
     spec = mujoco.MjSpec()
-    attach_to_spec(spec, curriculum.heightfield)
+    attach_to_spec(spec, heightfield)
     model = spec.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     return model, data
+
+
+@pytest.fixture(scope="module")
+def curriculum_scene(curriculum):
+    return _terrain_scene(curriculum.heightfield)
 
 
 def _ray_down(model, data, xy, top=10.0):
