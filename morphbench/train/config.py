@@ -98,11 +98,13 @@ PRESETS: dict[str, TrainConfig] = {
     # Sized for a 2-core CPU (docs/learning.md): flat ground, smaller networks, and 256 robots, so
     # that the 4.9 M env steps it affords buy 800 PPO updates rather than 200. A constant learning
     # rate and a small entropy cost let the spread narrow; the paper's 0.01 holds it at 0.7. One
-    # learned spread per action (not one per state) learns faster and walks more precisely.
+    # learned spread per action (not one per state) learns faster and walks more precisely. A
+    # discount of 0.97 (MuJoCo Playground's; a 0.7 s horizon instead of 2 s) leaves the robots
+    # standing for fewer iterations on every seed tried.
     "quick": TrainConfig(
         preset="quick",
         ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
-                      value_hidden_layers=(256, 256), entropy_cost=0.001,
+                      value_hidden_layers=(256, 256), entropy_cost=0.001, discounting=0.97,
                       learning_rate_schedule="constant", learning_rate=3e-4, action_std="parameter"),
         iterations=800,  # ≈ 4.9 M env steps, about 13 minutes on two quiet cores
         terrain="flat",
