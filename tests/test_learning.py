@@ -4,8 +4,8 @@ This is the guard against a change that silently stops learning (a reward sign, 
 scale, a broken auto-reset): a few minutes of real PPO on the CPU, then the walking benchmark's
 forward command. The budget and threshold come from snapshots of this very training every 10
 iterations (docs/learning.md, "The learning test"): its deterministic policy, acting by its mean,
-first walks farther than 1 m at 330 iterations and 3.7–5.0 m from 340 on; this test stops at
-LEARNING_ITERATIONS and asks for a fifth of the commanded distance.
+first walks farther than 1 m at 210 iterations, 3.4–5.0 m from 230 on and 4.3–5.0 m from 260;
+this test stops at LEARNING_ITERATIONS and asks for a fifth of the commanded distance.
 """
 
 from __future__ import annotations
@@ -18,8 +18,10 @@ from morphbench.train.config import resolve_config
 from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy
 from morphbench.train.runner import train
 
-LEARNING_ITERATIONS = 370
-"""× 256 robots × 24 steps ≈ 2.3 M env steps: 4–6 minutes on two cores."""
+LEARNING_ITERATIONS = 300
+"""× 256 robots × 24 steps ≈ 1.8 M env steps: 4–5 minutes on two cores. 70 iterations after
+the first snapshot that walked steadily (230). Seeds 1 and 2 first walk at 340 and 360: the test
+guards seed 0's training, not every seed's (docs/learning.md)."""
 MIN_FORWARD_M = 1.0
 """Of 5 m commanded (0.5 m/s for 10 s); a standing policy covers about 0.05 m."""
 
