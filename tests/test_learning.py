@@ -4,8 +4,9 @@ This is the guard against a change that silently stops learning (a reward sign, 
 scale, a broken auto-reset): a few minutes of real PPO on the CPU, then the walking benchmark's
 forward command. The budget and threshold come from snapshots of this very training every 10
 iterations (docs/learning.md, "The learning test"): its deterministic policy, acting by its mean,
-first walks farther than 1 m at 210 iterations, 3.4–5.0 m from 230 on and 4.3–5.0 m from 260;
-this test stops at LEARNING_ITERATIONS and asks for a fifth of the commanded distance.
+first walks farther than 1 m at 210 iterations, 1.9–5.0 m in every snapshot from 230 on (none
+falling) and 4.3–5.0 m from 260 to 370; this test stops at LEARNING_ITERATIONS and asks for a fifth
+of the commanded distance.
 """
 
 from __future__ import annotations
