@@ -11,7 +11,7 @@ PYPROJECT = tomllib.loads((Path(__file__).resolve().parent.parent / "pyproject.t
 
 
 def _pins(requirements: list[str]) -> dict[str, str]:
-    """{'jax[cuda12]': '0.9.2', ...} for every exact pin."""
+    """{'jax[cuda12]': '0.10.2', ...} for every exact pin."""
     pins = {}
     for requirement in requirements:
         match = re.fullmatch(r"\s*([A-Za-z0-9_.\-\[\]]+)\s*==\s*([^\s;]+)\s*", requirement)
