@@ -20,7 +20,7 @@ from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy
 from morphbench.train.runner import train
 
 LEARNING_ITERATIONS = 300
-"""× 256 robots × 24 steps ≈ 1.8 M env steps: 4–5 minutes on two cores. 70 iterations after
+"""× 256 robots × 24 steps ≈ 1.8 M env steps: about 6–7 minutes on two cores (470–520 s at 370). 70 iterations after
 the first snapshot that walked steadily (230). Seeds 1 and 2 first walk at 340 and 360: the test
 guards seed 0's training, not every seed's (docs/learning.md)."""
 MIN_FORWARD_M = 1.0
