@@ -106,31 +106,64 @@ def test_a_physics_blow_up_ends_the_episode_and_never_reaches_the_learner(curric
     assert float(state.done[1]) == 0.0  # the other robot is untouched
 
 
-def _end_episode(runner, state, walked_m: float, speed_mps: float):
-    """Force the next step to be the last of an episode that walked walked_m at speed_mps."""
+def _end_episode(runner, state, walked_m: float, commanded_m: float, fell: bool = False):
+    """Force the next step to be the last of an episode that walked walked_m where a perfect
+    tracker of its commands would have gone commanded_m (both along x, from the same start)."""
     env = runner.env
     last = env.config.steps(env.config.episode_length_s) - 1
     start_xy = state.pipeline_state.qpos[:, :2] - jnp.array([walked_m, 0.0])
     info = {**state.info, "steps": jnp.full_like(state.info["steps"], last), "start_xy": start_xy,
-            "command_speed_sum": jnp.full_like(state.info["command_speed_sum"], speed_mps * last)}
-    return runner.step(state.replace(info=info), jnp.zeros((state.obs.shape[0], env.action_size)))
+            "commanded_xy": start_xy + jnp.array([commanded_m, 0.0]),
+            "commanded_yaw": jnp.zeros_like(state.info["commanded_yaw"])}
+    state = state.replace(info=info)
+    if fell:  # the base box sits in the ground: a termination, not a time-out
+        state = state.replace(pipeline_state=state.pipeline_state._replace(qpos=state.pipeline_state.qpos.at[:, 2].add(-0.45)))
+    return runner.step(state, jnp.zeros((state.obs.shape[0], env.action_size)))
 
 
 def test_curriculum_promotes_far_walkers_and_demotes_short_ones(curriculum_env):
     state = curriculum_env.start(CURRICULUM_ROBOTS, seed=5)
     rows = np.asarray(state.info["terrain_row"])
     assert rows.max() < 5  # new robots start on levels 1..5
-    promoted = _end_episode(curriculum_env, state, walked_m=5.0, speed_mps=0.2)
+    promoted = _end_episode(curriculum_env, state, walked_m=5.0, commanded_m=4.0)
     np.testing.assert_array_equal(promoted.info["terrain_row"], rows + 1)
     np.testing.assert_array_equal(promoted.info["terrain_col"], state.info["terrain_col"])
-    demoted = _end_episode(curriculum_env, state, walked_m=0.5, speed_mps=1.0)  # 0.5 m of 20 m asked
+    demoted = _end_episode(curriculum_env, state, walked_m=0.5, commanded_m=20.0)
     np.testing.assert_array_equal(demoted.info["terrain_row"], np.maximum(rows - 1, 0))
-    kept = _end_episode(curriculum_env, state, walked_m=3.0, speed_mps=0.2)  # 3 m of 4 m asked
+    kept = _end_episode(curriculum_env, state, walked_m=3.0, commanded_m=4.0)
     np.testing.assert_array_equal(kept.info["terrain_row"], rows)
+    # A circle's chord is what counts: 1.2 m where a perfect tracker went 2 m keeps the level.
+    circling = _end_episode(curriculum_env, state, walked_m=1.2, commanded_m=2.0)
+    np.testing.assert_array_equal(circling.info["terrain_row"], rows)
+    fallen = _end_episode(curriculum_env, state, walked_m=5.0, commanded_m=5.0, fell=True)
+    assert bool(jnp.all(fallen.done == 1.0)) and bool(jnp.all(fallen.info["truncation"] == 0.0))
+    np.testing.assert_array_equal(fallen.info["terrain_row"], np.maximum(rows - 1, 0))
     # ... and each robot is respawned on its new tile's platform.
     spawn = curriculum_env.env.terrain.spawn_origins_m
     rows2, cols = np.asarray(promoted.info["terrain_row"]), np.asarray(promoted.info["terrain_col"])
     np.testing.assert_allclose(promoted.pipeline_state.qpos[:, :2], spawn[rows2, cols, :2], atol=0.31)
+
+
+def test_the_commanded_path_is_a_perfect_trackers(flat_mujoco):
+    runner, steps = flat_mujoco[0.0], 40
+    env = runner.env
+    state = runner.start(FLAT_ROBOTS)
+    command = jnp.array([0.6, -0.2, 0.8])  # a circle of radius 0.79 m
+    state = env.set_command(state, command)
+    start_xy, yaw0 = np.asarray(state.info["commanded_xy"]), np.asarray(state.info["commanded_yaw"])
+    np.testing.assert_allclose(start_xy, state.pipeline_state.qpos[:, :2])
+    state, _ = runner.hold(state, steps)
+    dt = env.config.control_dt_s
+    yaw = yaw0[:, None] + command[2] * dt * np.arange(steps)[None, :]
+    vx, vy = float(command[0]), float(command[1])
+    expected = start_xy + dt * np.stack([(np.cos(yaw) * vx - np.sin(yaw) * vy).sum(1),
+                                         (np.sin(yaw) * vx + np.cos(yaw) * vy).sum(1)], axis=1)
+    np.testing.assert_allclose(state.info["commanded_xy"], expected, atol=1e-5)
+    np.testing.assert_allclose(state.info["commanded_yaw"], yaw0 + command[2] * dt * steps, atol=1e-5)
+    # The chord, not the arc: 0.64 rad of turning makes the displacement 1.7% shorter than the path.
+    path = np.hypot(vx, vy) * dt * steps
+    chord = np.linalg.norm(state.info["commanded_xy"] - start_xy, axis=1)
+    np.testing.assert_allclose(chord, path * np.sin(0.8 * dt * steps / 2) / (0.8 * dt * steps / 2), rtol=1e-4)
 
 
 def test_randomisation_changes_between_episodes_and_acts_on_the_physics(curriculum_env):

@@ -88,7 +88,10 @@ class CurriculumConfig:
     promote_fraction_of_tile: float = 0.5
     """Promoted when it walked farther than this fraction of a tile's side (4 m of 8 m)."""
     demote_fraction_of_command: float = 0.5
-    """Demoted when it walked less than this fraction of its commanded distance over an episode."""
+    """Demoted when it fell, or walked less than this fraction of a perfect tracker's displacement
+    under the same commands. legged_gym compares with the commanded speed × the episode, which
+    under fixed yaw-rate commands (circles) demotes even a perfect tracker in 55% of episodes
+    (docs/benchmarks.md, "Can a perfect tracker climb the curriculum?")."""
     kinds: tuple[str, ...] = TRAINING_KINDS
     """The map's terrain columns (the paper's five); one kind, e.g. ("smooth_slope",), makes a
     curriculum of that kind alone."""

@@ -21,7 +21,7 @@ from brax.envs.base import Env, State
 
 from morphbench.env import kinematics
 from morphbench.env.config import TaskConfig
-from morphbench.env.curriculum import next_level
+from morphbench.env.curriculum import commanded_step, next_level
 from morphbench.env.observation import assemble, observation_parts, observation_size, part_slices
 from morphbench.env.physics import PhysicsBackend
 from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
@@ -183,8 +183,9 @@ class LocomotionEnv(Env):
             "last_foot_contact": foot_contact,
             "steps": steps,
             "truncation": truncated.astype(jnp.float32),
-            "command_speed_sum": info["command_speed_sum"] + jnp.linalg.norm(info["command"][:2]),
         }
+        info["commanded_xy"], info["commanded_yaw"] = commanded_step(
+            info["commanded_xy"], info["commanded_yaw"], info["command"], config.control_dt_s)
         next_state = State(safe, obs, reward, done.astype(jnp.float32), metrics, info)
         if not config.auto_reset:
             return next_state
@@ -300,7 +301,8 @@ class LocomotionEnv(Env):
             "terrain_row": jnp.asarray(row, jnp.int32),
             "terrain_col": jnp.asarray(col, jnp.int32),
             "variant": variant,
-            "command_speed_sum": jnp.zeros(()),
+            "commanded_xy": qpos[0:2],  # where a perfect tracker of the commands would be
+            "commanded_yaw": heading,
         }
         physics = PhysicsState(qpos, qvel, jnp.zeros(self.layout.nsensordata))
         obs = self._observe(qpos, qvel, command, info["last_action"], noise_key)
@@ -313,11 +315,13 @@ class LocomotionEnv(Env):
         rows, cols = self.terrain.shape
         if self.curriculum:
             walked = jnp.linalg.norm(state.pipeline_state.qpos[0:2] - info["start_xy"])
-            mean_speed = info["command_speed_sum"] / jnp.maximum(info["steps"], 1)
+            commanded = jnp.linalg.norm(info["commanded_xy"] - info["start_xy"])
+            fell = (state.done > 0) & (info["truncation"] == 0)
             row = next_level(
                 info["terrain_row"],
                 walked,
-                mean_speed * self.config.episode_length_s,
+                commanded,
+                fell,
                 self.config.curriculum.promote_fraction_of_tile * self.terrain.geometry.size_m,
                 self.config.curriculum.demote_fraction_of_command,
                 rows,
