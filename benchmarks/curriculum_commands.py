@@ -1,11 +1,13 @@
 """Can a perfect tracker climb the terrain curriculum under the task's commands?
 
-The curriculum promotes a robot whose displacement over an episode exceeds half a tile (4 m) and
-demotes one that covered less than half of its commanded distance (`morphbench.env.curriculum`).
-Displacement is a straight line; a fixed yaw-rate command walks a circle. This script draws the
-task's own commands (`LocomotionEnv._sample_command`, `_sample_heading`, `_steer`) for many
-robots, moves each exactly as commanded for one 20 s episode (resampling every 10 s), and prints
-the share promoted and demoted, for each heading share given.
+The curriculum promotes a robot whose displacement over an episode exceeds half a tile (4 m).
+Displacement is a straight line; a fixed yaw-rate command walks a circle. legged_gym's rule (the
+task's until 2026-12-18) demotes a robot that covered less than half of its commanded path's
+length; the task's rule (`morphbench.env.curriculum.next_level`) compares with half of a perfect
+tracker's displacement. This script draws the task's own commands (`LocomotionEnv._sample_command`,
+`_sample_heading`, `_steer`) for many robots, moves each exactly as commanded for one 20 s episode
+(resampling every 10 s), and prints the share promoted and demoted under both rules, for each
+heading share given.
 
     python benchmarks/curriculum_commands.py            # heading shares 0 and 1
     python benchmarks/curriculum_commands.py 0 0.5 1
@@ -20,6 +22,7 @@ import jax.numpy as jnp
 
 import morphbench
 from morphbench.env import kinematics
+from morphbench.env.curriculum import next_level
 
 ROBOTS = 20_000
 
@@ -57,20 +60,24 @@ def outcome(heading_share: float, seed: int = 0) -> dict[str, float]:
 
     walked, commanded = jax.jit(jax.vmap(episode))(jax.random.split(jax.random.PRNGKey(seed), ROBOTS))
     promote_m = config.curriculum.promote_fraction_of_tile * env.terrain.geometry.size_m
-    promoted = walked > promote_m
-    demoted = (walked < config.curriculum.demote_fraction_of_command * commanded) & ~promoted
-    return {"promoted": float(promoted.mean()), "demoted": float(demoted.mean()),
+    fraction = config.curriculum.demote_fraction_of_command
+    levels = jax.vmap(next_level, in_axes=(None, 0, 0, None, None, None, None, None))(
+        jnp.asarray(5), walked, walked, jnp.asarray(False), promote_m, fraction, 12, jax.random.PRNGKey(0))
+    by_arc = (walked < fraction * commanded) & ~(walked > promote_m)
+    return {"promoted": float((levels > 5).mean()), "demoted": float((levels < 5).mean()),
+            "demoted_by_arc": float(by_arc.mean()),
             "displacement_m": float(walked.mean()), "commanded_m": float(commanded.mean())}
 
 
 def main(shares: list[float]) -> None:
     print(f"a perfect tracker, {ROBOTS:,} robots, one 20 s episode each, the task's commands")
-    print("| heading share | promoted | demoted | mean displacement | mean commanded distance |")
-    print("| --- | --- | --- | --- | --- |")
+    print("| heading share | promoted | demoted (the task's rule: a perfect tracker's displacement) | demoted by "
+          "legged_gym's rule (the commanded path's length) | mean displacement | mean commanded path |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for share in shares:
         o = outcome(share)
-        print(f"| {share:g} | {o['promoted']:.0%} | {o['demoted']:.0%} | {o['displacement_m']:.2f} m | "
-              f"{o['commanded_m']:.2f} m |")
+        print(f"| {share:g} | {o['promoted']:.0%} | {o['demoted']:.0%} | {o['demoted_by_arc']:.0%} | "
+              f"{o['displacement_m']:.2f} m | {o['commanded_m']:.2f} m |")
 
 
 if __name__ == "__main__":

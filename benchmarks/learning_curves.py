@@ -32,15 +32,20 @@ PANELS = (
 )
 
 
+LEVEL_PANEL = ("terrain_level", "mean curriculum level (1–12)")
+
+
 def plot(runs: dict[str, Path], out: Path, smooth: int = 10) -> None:
-    figure, axes = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 3.4), constrained_layout=True)
-    for label, run in runs.items():
-        metrics = pd.read_csv(run / rundir.METRICS)
+    every = {label: pd.read_csv(run / rundir.METRICS) for label, run in runs.items()}
+    on_curriculum = any(m.get("terrain_level", pd.Series([0.0])).max() > 0 for m in every.values())
+    panels = PANELS + (LEVEL_PANEL,) * on_curriculum  # flat runs have no level to show
+    figure, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), constrained_layout=True)
+    for label, metrics in every.items():
         steps = metrics["env_steps"] / 1e6
-        for axis, (column, title) in zip(axes, PANELS):
+        for axis, (column, title) in zip(axes, panels):
             if column in metrics:
                 axis.plot(steps, metrics[column].rolling(smooth, min_periods=1).mean(), label=label, lw=1.4)
-    for axis, (_, title) in zip(axes, PANELS):
+    for axis, (_, title) in zip(axes, panels):
         axis.set_title(title, fontsize=10)
         axis.set_xlabel("env steps [M]")
         axis.grid(alpha=0.3)
