@@ -22,7 +22,7 @@ import jax.numpy as jnp
 
 import morphbench
 from morphbench.env import kinematics
-from morphbench.env.curriculum import next_level
+from morphbench.env.curriculum import commanded_step, next_level
 
 ROBOTS = 20_000
 
@@ -49,10 +49,8 @@ def outcome(heading_share: float, seed: int = 0) -> dict[str, float]:
             new = t % resample == 0
             command, target, follow = (jnp.where(new, a, b) for a, b in zip(fresh, (command, target, follow)))
             command = env._steer(command, target, follow, kinematics.yaw_quat(yaw))
-            cos, sin = jnp.cos(yaw), jnp.sin(yaw)
-            velocity = jnp.array([cos * command[0] - sin * command[1], sin * command[0] + cos * command[1]])
-            return (xy + velocity * dt, yaw + command[2] * dt, path + jnp.linalg.norm(command[:2]) * dt,
-                    command, target, follow, key), None
+            xy_next, yaw_next = commanded_step(xy, yaw, command, dt)  # the task's own perfect tracker
+            return (xy_next, yaw_next, path + jnp.linalg.norm(command[:2]) * dt, command, target, follow, key), None
 
         start = (jnp.zeros(2), yaw, 0.0, jnp.zeros(3), 0.0, False, key)
         xy, _, commanded, *_ = jax.lax.scan(step, start, jnp.arange(steps))[0]
@@ -61,10 +59,11 @@ def outcome(heading_share: float, seed: int = 0) -> dict[str, float]:
     walked, commanded = jax.jit(jax.vmap(episode))(jax.random.split(jax.random.PRNGKey(seed), ROBOTS))
     promote_m = config.curriculum.promote_fraction_of_tile * env.terrain.geometry.size_m
     fraction = config.curriculum.demote_fraction_of_command
-    levels = jax.vmap(next_level, in_axes=(None, 0, 0, None, None, None, None, None))(
-        jnp.asarray(5), walked, walked, jnp.asarray(False), promote_m, fraction, 12, jax.random.PRNGKey(0))
+    level = 5  # a middle level, so that neither end of the map clips a move
+    levels = next_level(jnp.full(ROBOTS, level), walked, walked, jnp.zeros(ROBOTS, bool), promote_m, fraction,
+                        env.terrain.shape[0], jax.random.PRNGKey(0))
     by_arc = (walked < fraction * commanded) & ~(walked > promote_m)
-    return {"promoted": float((levels > 5).mean()), "demoted": float((levels < 5).mean()),
+    return {"promoted": float((levels > level).mean()), "demoted": float((levels < level).mean()),
             "demoted_by_arc": float(by_arc.mean()),
             "displacement_m": float(walked.mean()), "commanded_m": float(commanded.mean())}
 

@@ -117,7 +117,8 @@ def _end_episode(runner, state, walked_m: float, commanded_m: float, fell: bool 
             "commanded_yaw": jnp.zeros_like(state.info["commanded_yaw"])}
     state = state.replace(info=info)
     if fell:  # the base box sits in the ground: a termination, not a time-out
-        state = state.replace(pipeline_state=state.pipeline_state._replace(qpos=state.pipeline_state.qpos.at[:, 2].add(-0.45)))
+        sunk = state.pipeline_state.qpos.at[:, 2].add(-0.45)
+        state = state.replace(pipeline_state=state.pipeline_state._replace(qpos=sunk))
     return runner.step(state, jnp.zeros((state.obs.shape[0], env.action_size)))
 
 
@@ -161,9 +162,9 @@ def test_the_commanded_path_is_a_perfect_trackers(flat_mujoco):
     np.testing.assert_allclose(state.info["commanded_xy"], expected, atol=1e-5)
     np.testing.assert_allclose(state.info["commanded_yaw"], yaw0 + command[2] * dt * steps, atol=1e-5)
     # The chord, not the arc: 0.64 rad of turning makes the displacement 1.7% shorter than the path.
-    path = np.hypot(vx, vy) * dt * steps
+    path, turn = np.hypot(vx, vy) * dt * steps, float(command[2]) * dt * steps
     chord = np.linalg.norm(state.info["commanded_xy"] - start_xy, axis=1)
-    np.testing.assert_allclose(chord, path * np.sin(0.8 * dt * steps / 2) / (0.8 * dt * steps / 2), rtol=1e-4)
+    np.testing.assert_allclose(chord, path * np.sin(turn / 2) / (turn / 2), rtol=1e-4)
 
 
 def test_randomisation_changes_between_episodes_and_acts_on_the_physics(curriculum_env):

@@ -313,10 +313,11 @@ class LocomotionEnv(Env):
         info = state.info
         level_key, tile_key, start_key = jax.random.split(rng, 3)
         rows, cols = self.terrain.shape
+        done = state.done > 0
         if self.curriculum:
             walked = jnp.linalg.norm(state.pipeline_state.qpos[0:2] - info["start_xy"])
             commanded = jnp.linalg.norm(info["commanded_xy"] - info["start_xy"])
-            fell = (state.done > 0) & (info["truncation"] == 0)
+            fell = done & (info["truncation"] == 0)
             row = next_level(
                 info["terrain_row"],
                 walked,
@@ -335,7 +336,6 @@ class LocomotionEnv(Env):
             row = jax.random.randint(row_key, (), 0, rows)
             col = jax.random.randint(col_key, (), 0, cols)
         fresh = self._start_episode(start_key, row, col, state.metrics)
-        done = state.done > 0
         pick = lambda new, old: jnp.where(done, new, old)  # noqa: E731
         return state.replace(
             pipeline_state=jax.tree.map(pick, fresh.pipeline_state, state.pipeline_state),
