@@ -1,16 +1,21 @@
 """Env steps per second of the task, next to the raw physics limit on the same machine, side by side.
 
 Usage: python benchmarks/env_throughput.py [--envs 256,1024] [--strokes 0,0.15] [--terrains flat,curriculum]
-                                           [--mjx-envs 64] [--threads 2]
+                                           [--mjx-envs 64] [--threads 2] [--iterations 20] [--repeats 5]
 
 For each stroke (12 or 16 actuated joints), terrain and env count: (a) the `mujoco` backend: jitted,
 vmapped `env.step` of the full task (observations, rewards, curriculum, randomisation,
-auto-reset), random actions in ±0.3; (b) the raw limit: `mujoco.rollout` stepping the task's own
-model, same substeps, same threads, from the same states, at the joint targets those actions
-give, with no task logic; (c) on flat ground also `mujoco.rollout` on the plain model scene of
-`morphbench model` (a ground plane, no terrain) with the same targets. Ratios are (a) × substeps
-/ (b) and / (c). (d) the `mjx` backend on the CPU at a small env count (its compile alone takes
-about a minute here).
+auto-reset), random actions in ±0.3; (b) the task's physics callback alone, numpy in and out, on
+the states (a) visited; (c) the raw limit: `mujoco.rollout` on the task's own randomised models,
+same substeps, same threads, from exactly the states (a)'s timed steps started from, at the joint
+targets its actions give, with no task logic; (d) on flat ground also the same replay on the plain
+model scene of `morphbench model` (a ground plane, no terrain). Ratios are (a) × substeps / (c)
+and / (d). (e) the `mjx` backend on the CPU at a small env count (its compile alone takes about a
+minute here).
+
+Until 2026-12-18 (c) and (d) stepped every robot from its spawn pose again and again (the first
+20 ms of an episode, every foot just set down) while the task walked on into other states; the
+replay makes both sides do the same physics.
 """
 
 from __future__ import annotations
@@ -34,39 +39,81 @@ def _actions(env, num_envs: int) -> jax.Array:
     return 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
 
 
-def env_steps_per_s(env, num_envs: int, iterations: int) -> float:
-    reset = jax.jit(jax.vmap(env.reset))
-    step = jax.jit(jax.vmap(env.step))
-    state = reset(jax.random.split(jax.random.PRNGKey(0), num_envs))
+_COMPILED: dict[int, tuple] = {}
+
+
+def _compiled(env) -> tuple:
+    """jit(vmap(reset)) and jit(vmap(step)) of one env, built once: repeats reuse the compile."""
+    if id(env) not in _COMPILED:
+        _COMPILED[id(env)] = (env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)))
+    return _COMPILED[id(env)][1:]
+
+
+def env_steps_per_s(env, num_envs: int, iterations: int, visited: list | None = None) -> float:
+    """Timed env.step of the full task; `visited`, if given, receives the (qpos, qvel, variant) each
+    timed step started from (collected in a second, untimed pass: the steps are deterministic)."""
+    reset, step = _compiled(env)
     actions = _actions(env, num_envs)
-    state = step(state, actions)
-    jax.block_until_ready(state.obs)
+    start_state = step(reset(jax.random.split(jax.random.PRNGKey(0), num_envs)), actions)
+    jax.block_until_ready(start_state.obs)
+    state = start_state
     start = time.perf_counter()
     for _ in range(iterations):
         state = step(state, actions)
     jax.block_until_ready(state.obs)
-    return num_envs * iterations / (time.perf_counter() - start)
-
-
-def _raw_physics_steps_per_s(env, model: mujoco.MjModel, num_envs: int, iterations: int, threads: int) -> float:
-    """mujoco.rollout on `model` from the env's start states, at the targets of the env's actions."""
-    substeps, layout = env.physics.substeps, env.layout
-    state = np.zeros((num_envs, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
-    reset = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), num_envs))
-    state[:, 0] = 1.0
-    state[:, 1:1 + model.nq] = np.asarray(reset.pipeline_state.qpos)
-    targets = np.clip(layout.default_joint_pos + layout.action_scale * np.asarray(_actions(env, num_envs)),
-                      layout.ctrl_low, layout.ctrl_high)
-    controls = np.repeat(targets[:, None, :], substeps, axis=1)
-    datas = [mujoco.MjData(model) for _ in range(threads)]
-    models = [model] * num_envs
-    with rollout.Rollout(nthread=threads) as runner:
-        runner.rollout(models, datas, state, controls, nstep=substeps)
-        start = time.perf_counter()
+    elapsed = time.perf_counter() - start
+    if visited is not None:
+        state = start_state
         for _ in range(iterations):
-            runner.rollout(models, datas, state, controls, nstep=substeps)
+            visited.append(tuple(np.asarray(x) for x in
+                                 (state.pipeline_state.qpos, state.pipeline_state.qvel, state.info["variant"])))
+            state = step(state, actions)
+    return num_envs * iterations / elapsed
+
+
+def _targets(env, num_envs: int) -> np.ndarray:
+    layout = env.layout
+    return np.clip(layout.default_joint_pos + layout.action_scale * np.asarray(_actions(env, num_envs)),
+                   layout.ctrl_low, layout.ctrl_high)
+
+
+def _replayed_physics_steps_per_s(env, visited: list, threads: int, plain: mujoco.MjModel | None = None) -> float:
+    """mujoco.rollout from exactly the states the task's timed steps started from, at the same
+    targets, with no task logic: the physics the task did, alone. Like the task's callback, each
+    control step starts from qpos and qvel only (no warm start), at the same time, on the same
+    randomised model of each robot; or, given `plain`, on that one model (the plain scene)."""
+    model = plain if plain is not None else env.physics.model
+    substeps, num_envs = env.physics.substeps, visited[0][0].shape[0]
+    controls = np.repeat(_targets(env, num_envs)[:, None, :], substeps, axis=1)
+    starts = []
+    for qpos, qvel, variant in visited:
+        state = np.zeros((num_envs, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
+        state[:, 0] = env.physics.start_time_s
+        state[:, 1:1 + model.nq] = qpos
+        state[:, 1 + model.nq:1 + model.nq + model.nv] = qvel
+        models = [plain] * num_envs if plain is not None else env.physics.variant_models(variant)
+        starts.append((models, state))
+    datas = [mujoco.MjData(model) for _ in range(threads)]
+    with rollout.Rollout(nthread=threads) as runner:
+        runner.rollout(starts[0][0], datas, starts[0][1], controls, nstep=substeps)  # warm-up
+        start = time.perf_counter()
+        for models, state in starts:
+            runner.rollout(models, datas, state, controls, nstep=substeps, skip_checks=True)
         elapsed = time.perf_counter() - start
-    return num_envs * substeps * iterations / elapsed
+    return num_envs * substeps * len(visited) / elapsed
+
+
+def _callback_physics_steps_per_s(env, visited: list) -> float:
+    """The task's physics callback alone (numpy in, numpy out: its conversions and mujoco.rollout),
+    called on the same states outside JAX."""
+    substeps, num_envs = env.physics.substeps, visited[0][0].shape[0]
+    ctrl = _targets(env, num_envs).astype(np.float32)
+    args = [(qpos, qvel, ctrl, variant) for qpos, qvel, variant in visited]
+    env.physics.step_batch(*args[0])
+    start = time.perf_counter()
+    for a in args:
+        env.physics.step_batch(*a)
+    return num_envs * substeps * len(visited) / (time.perf_counter() - start)
 
 
 def main() -> None:
@@ -77,24 +124,35 @@ def main() -> None:
     parser.add_argument("--mjx-envs", default="64")
     parser.add_argument("--threads", type=int, default=os.cpu_count())
     parser.add_argument("--iterations", type=int, default=20)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__} "
           f"({jax.devices()[0].platform}), mujoco {mujoco.__version__}; threads {args.threads}")
-    print("| stroke | joints | terrain | envs | task env steps/s | task physics steps/s | rollout, task model | ratio "
-          "| rollout, plain scene | ratio |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| stroke | joints | terrain | envs | task env steps/s | task physics steps/s | callback alone "
+          "| rollout of the same states, task model | ratio | the same on the plain scene | ratio |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for stroke in [float(s) for s in args.strokes.split(",")]:
         plain = compile_model(Morphology(stroke))
         for terrain in args.terrains.split(","):
             env = morphbench.make_env(stroke, terrain=terrain, backend="mujoco", threads=args.threads)
             substeps = env.physics.substeps
             for num_envs in [int(n) for n in args.envs.split(",")]:
-                task = env_steps_per_s(env, num_envs, args.iterations) * substeps
-                raw = _raw_physics_steps_per_s(env, env.physics._model, num_envs, args.iterations, args.threads)
+                visited = []
+                env_steps_per_s(env, num_envs, args.iterations, visited)
+                # The host's speed drifts by tens of per cent within minutes: the four are timed in
+                # turn, `--repeats` times, and each figure is its median.
+                times = {"task": [], "callback": [], "raw": [], "plain": []}
+                for _ in range(args.repeats):
+                    times["task"].append(env_steps_per_s(env, num_envs, args.iterations) * substeps)
+                    times["callback"].append(_callback_physics_steps_per_s(env, visited))
+                    times["raw"].append(_replayed_physics_steps_per_s(env, visited, args.threads))
+                    if terrain == "flat":
+                        times["plain"].append(_replayed_physics_steps_per_s(env, visited, args.threads, plain=plain))
+                task, callback, raw = (float(np.median(times[k])) for k in ("task", "callback", "raw"))
                 cells = [f"{stroke:g}", str(env.action_size), terrain, str(num_envs), f"{task / substeps:,.0f}",
-                         f"{task:,.0f}", f"{raw:,.0f}", f"{task / raw:.2f}"]
+                         f"{task:,.0f}", f"{callback:,.0f}", f"{raw:,.0f}", f"{task / raw:.2f}"]
                 if terrain == "flat":
-                    scene = _raw_physics_steps_per_s(env, plain, num_envs, args.iterations, args.threads)
+                    scene = float(np.median(times["plain"]))
                     cells += [f"{scene:,.0f}", f"{task / scene:.2f}"]
                 else:
                     cells += ["–", "–"]
@@ -103,7 +161,7 @@ def main() -> None:
     for num_envs in [int(n) for n in args.mjx_envs.split(",") if n]:
         rate = env_steps_per_s(mjx_env, num_envs, max(2, args.iterations // 10))
         print(f"| 0.15 | 16 | curriculum, mjx on the CPU | {num_envs} | {rate:,.0f} | {rate * mjx_env.physics.substeps:,.0f} "
-              f"| – | – | – | – |", flush=True)
+              f"| – | – | – | – | – |", flush=True)
 
 
 if __name__ == "__main__":

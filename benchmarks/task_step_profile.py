@@ -71,7 +71,7 @@ def whole_step(stroke: float, task: dict, num_envs: int, repeats: int) -> tuple[
     """ms per step of the whole task, and of it the ms spent inside the physics callback."""
     env = morphbench.make_env(stroke, terrain="flat", backend="mujoco", **task)
     physics, inside = env.physics, [0.0]
-    step_batch = physics._step_batch
+    step_batch = physics.step_batch
 
     def timed(*arrays):
         start = time.perf_counter()
@@ -79,7 +79,7 @@ def whole_step(stroke: float, task: dict, num_envs: int, repeats: int) -> tuple[
         inside[0] += time.perf_counter() - start
         return result
 
-    physics._step_batch = timed
+    physics.step_batch = timed
     ms = _ms_per_step(env, num_envs, repeats, after_compile=lambda: inside.__setitem__(0, 0.0))
     return ms, 1e3 * inside[0] / repeats
 

@@ -24,6 +24,8 @@ BASE_GYRO_SENSOR = "base_gyro"  # angular velocity, base frame [rad/s]
 BASE_ACCEL_SENSOR = "base_accel"  # linear acceleration, base frame [m/s^2]
 BASE_LINVEL_SENSOR = "base_linvel"  # linear velocity, base frame [m/s]
 BASE_GLOBAL_LINVEL_SENSOR = "base_global_linvel"  # linear velocity, world frame [m/s]
+BASE_IMU_SENSORS = (BASE_QUAT_SENSOR, BASE_GYRO_SENSOR, BASE_ACCEL_SENSOR, BASE_LINVEL_SENSOR,
+                    BASE_GLOBAL_LINVEL_SENSOR)
 
 
 def leg_joint_names(leg: str, has_slide: bool) -> tuple[str, ...]:

@@ -7,14 +7,18 @@ import dataclasses
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
 import pytest
 from brax.envs.wrappers.training import VmapWrapper
 
 import morphbench
+from morphbench import robot_names as names
 from morphbench.env import wrap_for_training
 from morphbench.env.observation import part_slices
+from morphbench.env.scene import build_task_model
 from morphbench.errors import MorphbenchError
+from morphbench.morphology import Morphology
 
 from env_runner import Runner
 
@@ -286,6 +290,34 @@ def test_a_heading_command_is_followed_in_the_episode_and_a_set_command_is_not()
     fixed = runner.env.set_command(state, jnp.array([0.5, 0.0, 0.3]))
     fixed, _ = runner.hold(fixed, 2)
     np.testing.assert_allclose(np.asarray(fixed.info["command"]), [[0.5, 0.0, 0.3]] * FLAT_ROBOTS)
+
+
+@pytest.mark.parametrize("stroke", [0.0, 0.15])
+def test_the_task_scene_has_only_the_sensors_the_task_reads(flat_mujoco, stroke, monkeypatch):
+    env = flat_mujoco[stroke].env
+    layout, model = env.layout, env.physics.model
+    read = np.concatenate([layout.foot_pos_adr.ravel(), layout.foot_contact_adr, layout.leg_contact_adr,
+                           [layout.base_contact_adr], layout.actuator_force_adr])
+    assert sorted(read.tolist()) == list(range(model.nsensordata))
+    # The robot model's IMU sensors, put back, change nothing of the physics, to the last bit.
+    monkeypatch.setattr(names, "BASE_IMU_SENSORS", ())
+    with_imu = build_task_model(Morphology(stroke), env.terrain)
+    assert with_imu.nsensordata == model.nsensordata + 16  # quaternion, gyro, accelerometer, two velocities
+    models = (model, with_imu)
+    datas = [mujoco.MjData(m) for m in models]
+    for m, d in zip(models, datas):
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+    rng = np.random.default_rng(0)
+    for _ in range(200):  # 1 s of random targets: the feet land, slip and lift
+        ctrl = layout.default_joint_pos + layout.action_scale * rng.uniform(-1, 1, layout.nu)
+        for m, d in zip(models, datas):
+            d.ctrl[:] = ctrl
+            mujoco.mj_step(m, d)
+    np.testing.assert_array_equal(datas[0].qpos, datas[1].qpos)
+    np.testing.assert_array_equal(datas[0].qvel, datas[1].qvel)
+    for i in range(model.nsensor):
+        name = model.sensor(i).name
+        np.testing.assert_array_equal(datas[0].sensor(name).data, datas[1].sensor(name).data, err_msg=name)
 
 
 def test_a_rod_on_the_ground_is_a_leg_contact_on_both_engines(flat_mjx, flat_mujoco):

@@ -137,6 +137,7 @@ class MjxBackend:
 
 class MujocoBackend:
     name = "mujoco"
+    start_time_s = _START_TIME_S
 
     def __init__(self, model: mujoco.MjModel, pool: VariantPool, substeps: int,
                  base_body: int, terrain_geom: int, threads: int | None = None):
@@ -152,6 +153,14 @@ class MujocoBackend:
         self._qpos = slice(1, 1 + model.nq)
         self._qvel = slice(1 + model.nq, 1 + model.nq + model.nv)
 
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self._model
+
+    def variant_models(self, variant: np.ndarray) -> list[mujoco.MjModel]:
+        """The randomised model of each robot, by its variant index."""
+        return [self._variants[i] for i in np.asarray(variant).reshape(-1)]
+
     def step(self, qpos, qvel, ctrl, variant):
         shapes = (
             jax.ShapeDtypeStruct(qpos.shape, jnp.float32),
@@ -160,10 +169,11 @@ class MujocoBackend:
         )
         # broadcast_all: under vmap the callback sees the whole batch at once, so one call of
         # mujoco.rollout steps every robot in parallel threads.
-        return jax.pure_callback(self._step_batch, shapes, qpos, qvel, ctrl, variant,
+        return jax.pure_callback(self.step_batch, shapes, qpos, qvel, ctrl, variant,
                                  vmap_method="broadcast_all")
 
-    def _step_batch(self, qpos, qvel, ctrl, variant):
+    def step_batch(self, qpos, qvel, ctrl, variant):
+        """The callback's body, numpy in and out: every robot's control step in one mujoco.rollout."""
         batch_shape = np.shape(qpos)[:-1]
         qpos = np.asarray(qpos, np.float64).reshape(-1, self._model.nq)
         qvel = np.asarray(qvel, np.float64).reshape(-1, self._model.nv)
@@ -174,7 +184,7 @@ class MujocoBackend:
         state[:, self._qpos], state[:, self._qvel] = qpos, qvel
         state[:, 0] = _START_TIME_S
         controls = np.repeat(ctrl[:, None, :], self.substeps, axis=1)
-        models = [self._variants[i] for i in variant]
+        models = self.variant_models(variant)
         states = np.empty((count, self.substeps, self._state_size))
         sensors = np.empty((count, self.substeps, self._model.nsensordata))
         with self._lock:

@@ -1,5 +1,10 @@
 """The task's MuJoCo scene (robot + height field + contact sensors) and where things are in it.
 
+The scene carries only the sensors the task reads (feet, actuator forces, contacts): the base's
+IMU sensors of the robot model are taken out, since MuJoCo evaluates every sensor at every
+substep and the accelerometer alone costs a post-constraint pass; the task reads the base state
+from qpos and qvel.
+
 `SceneLayout` turns names into addresses once, so the task code indexes arrays without ever
 calling MuJoCo's name lookups.
 """
@@ -26,6 +31,8 @@ def build_task_model(
     morphology: Morphology, terrain: TerrainMap, model_config: ModelConfig = ModelConfig()
 ) -> mujoco.MjModel:
     spec = build_spec(morphology, model_config)
+    for sensor in names.BASE_IMU_SENSORS:
+        spec.delete(spec.sensor(sensor))
     attach_to_spec(spec, terrain.heightfield, friction=model_config.floor_friction)
     watched = [names.BASE_GEOM] + [
         geom(leg) for leg in names.LEGS

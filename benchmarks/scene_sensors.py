@@ -1,0 +1,68 @@
+"""What the robot model's IMU sensors would cost the task's physics, measured side by side.
+
+Usage: python benchmarks/scene_sensors.py [--envs 256,1024] [--strokes 0,0.15] [--terrains flat,curriculum]
+                                          [--iterations 20] [--repeats 7]
+
+The task's scene carries only the sensors the task reads; the robot model also has five base
+sensors (orientation, gyro, accelerometer, two velocities) that MuJoCo would evaluate at every
+substep. For each stroke, terrain and env count: the task's own states (env_throughput's recorded
+steps), replayed with `mujoco.rollout` on the task's scene and on the same scene with the five
+sensors put back, in turn, `--repeats` times; medians, and their ratio. The physics of the two is
+the same to the last bit (tests/test_env.py), so the ratio is what the sensors cost.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+
+import jax
+import mujoco
+import numpy as np
+from env_throughput import _replayed_physics_steps_per_s, env_steps_per_s
+from harness import run
+
+import morphbench
+from morphbench import robot_names as names
+from morphbench.env.scene import build_task_model
+from morphbench.morphology import Morphology
+
+
+def with_imu_sensors(stroke: float, env) -> mujoco.MjModel:
+    kept, names.BASE_IMU_SENSORS = names.BASE_IMU_SENSORS, ()
+    try:
+        return build_task_model(Morphology(stroke), env.terrain)
+    finally:
+        names.BASE_IMU_SENSORS = kept
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--envs", default="256,1024")
+    parser.add_argument("--strokes", default="0,0.15")
+    parser.add_argument("--terrains", default="flat,curriculum")
+    parser.add_argument("--iterations", type=int, default=20)
+    parser.add_argument("--repeats", type=int, default=7)
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__}, mujoco {mujoco.__version__}")
+    print("| stroke | terrain | envs | physics steps/s, the task's scene | with the five IMU sensors | ratio |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for stroke in [float(s) for s in args.strokes.split(",")]:
+        for terrain in args.terrains.split(","):
+            env = morphbench.make_env(stroke, terrain=terrain, backend="mujoco",
+                                      **{"randomization.enabled": False})  # one model: the nominal world
+            imu = with_imu_sensors(stroke, env)
+            for num_envs in [int(n) for n in args.envs.split(",")]:
+                visited = []
+                env_steps_per_s(env, num_envs, args.iterations, visited)
+                task, with_imu = [], []
+                for _ in range(args.repeats):
+                    task.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), plain=env.physics.model))
+                    with_imu.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), plain=imu))
+                a, b = float(np.median(task)), float(np.median(with_imu))
+                print(f"| {stroke:g} | {terrain} | {num_envs} | {a:,.0f} | {b:,.0f} | {a / b:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    run(main)
