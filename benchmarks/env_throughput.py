@@ -11,7 +11,9 @@ same substeps, same threads, from exactly the states (a)'s timed steps started f
 targets its actions give, with no task logic; (d) on flat ground also the same replay on the plain
 model scene of `morphbench model` (a ground plane, no terrain). Ratios are (a) × substeps / (c)
 and / (d). (e) the `mjx` backend on the CPU at a small env count (its compile alone takes about a
-minute here).
+minute here). (f) The preset's training (`--training-preset`, the quick one: flat ground, 256
+robots): env steps/s of `Learner.iteration`, PPO's update included, against its own task's
+env.step at the same robot count, timed in turn.
 
 Until 2026-12-18 (c) and (d) stepped every robot from its spawn pose again and again (the first
 20 ms of an episode, every foot just set down) while the task walked on into other states; the
@@ -116,6 +118,32 @@ def _callback_physics_steps_per_s(env, visited: list) -> float:
     return num_envs * substeps * len(visited) / (time.perf_counter() - start)
 
 
+def training_against_task(stroke: float, preset: str, iterations: int, repeats: int) -> tuple[float, float, int]:
+    """Env steps/s of the preset's training (`Learner.iteration`: unroll, then PPO's update) and of
+    its task's own env.step at the same robot count, timed in turn; medians."""
+    from harness import preset_learner
+
+    from morphbench.train.config import resolve_config
+
+    config = resolve_config(preset)
+    env = morphbench.make_env(stroke, config.terrain, "mujoco", 0, **dict(config.task_overrides))
+    learner, state, env_state = preset_learner(env, config.ppo)
+    # Two calls: the state the first returns is typed as it stays (weak types), so it compiles again.
+    for _ in range(2):
+        state, env_state, _ = learner.iteration(state, env_state)
+    jax.block_until_ready(state)
+    task, training = [], []
+    for _ in range(repeats):
+        task.append(env_steps_per_s(env, config.ppo.num_envs, iterations))
+        runs = max(1, iterations // config.ppo.unroll_length)
+        start = time.perf_counter()
+        for _ in range(runs):
+            state, env_state, _ = learner.iteration(state, env_state)
+        jax.block_until_ready(state)
+        training.append(runs * config.ppo.env_steps_per_iteration / (time.perf_counter() - start))
+    return float(np.median(task)), float(np.median(training)), env.action_size
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--envs", default="256,1024")
@@ -125,6 +153,10 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=os.cpu_count())
     parser.add_argument("--iterations", type=int, default=20)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--training-preset", default="quick",
+                        help="the preset whose training is set against its task (empty: skip)")
+    parser.add_argument("--training-iterations", type=int, default=48,
+                        help="control steps per timing of the training table: whole PPO iterations of them")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__} "
           f"({jax.devices()[0].platform}), mujoco {mujoco.__version__}; threads {args.threads}")
@@ -157,6 +189,14 @@ def main() -> None:
                 else:
                     cells += ["–", "–"]
                 print("| " + " | ".join(cells) + " |", flush=True)
+    if args.training_preset:
+        print(f"\n| stroke | joints | preset | task env steps/s | training env steps/s, PPO included | ratio |")
+        print("| --- | --- | --- | --- | --- | --- |")
+        for stroke in [float(s) for s in args.strokes.split(",")]:
+            task, training, joints = training_against_task(stroke, args.training_preset, args.training_iterations,
+                                                           args.repeats)
+            print(f"| {stroke:g} | {joints} | {args.training_preset} | {task:,.0f} | {training:,.0f} "
+                  f"| {training / task:.2f} |", flush=True)
     mjx_env = morphbench.make_env(0.15, terrain="curriculum", backend="mjx")
     for num_envs in [int(n) for n in args.mjx_envs.split(",") if n]:
         rate = env_steps_per_s(mjx_env, num_envs, max(2, args.iterations // 10))
