@@ -24,17 +24,8 @@ from env_throughput import _replayed_physics_steps_per_s, env_steps_per_s
 from harness import run
 
 import morphbench
-from morphbench import robot_names as names
 from morphbench.env.scene import build_task_model
 from morphbench.morphology import Morphology
-
-
-def with_imu_sensors(stroke: float, env) -> mujoco.MjModel:
-    kept, names.BASE_IMU_SENSORS = names.BASE_IMU_SENSORS, ()
-    try:
-        return build_task_model(Morphology(stroke), env.terrain)
-    finally:
-        names.BASE_IMU_SENSORS = kept
 
 
 def main() -> None:
@@ -52,7 +43,7 @@ def main() -> None:
         for terrain in args.terrains.split(","):
             env = morphbench.make_env(stroke, terrain=terrain, backend="mujoco",
                                       **{"randomization.enabled": False})  # one model: the nominal world
-            imu = with_imu_sensors(stroke, env)
+            imu = build_task_model(Morphology(stroke), env.terrain, dropped_sensors=())
             for num_envs in [int(n) for n in args.envs.split(",")]:
                 visited = []
                 env_steps_per_s(env, num_envs, args.iterations, visited)

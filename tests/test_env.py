@@ -13,7 +13,6 @@ import pytest
 from brax.envs.wrappers.training import VmapWrapper
 
 import morphbench
-from morphbench import robot_names as names
 from morphbench.env import wrap_for_training
 from morphbench.env.observation import part_slices
 from morphbench.env.scene import build_task_model
@@ -293,15 +292,14 @@ def test_a_heading_command_is_followed_in_the_episode_and_a_set_command_is_not()
 
 
 @pytest.mark.parametrize("stroke", [0.0, 0.15])
-def test_the_task_scene_has_only_the_sensors_the_task_reads(flat_mujoco, stroke, monkeypatch):
+def test_the_task_scene_has_only_the_sensors_the_task_reads(flat_mujoco, stroke):
     env = flat_mujoco[stroke].env
     layout, model = env.layout, env.physics.model
     read = np.concatenate([layout.foot_pos_adr.ravel(), layout.foot_contact_adr, layout.leg_contact_adr,
                            [layout.base_contact_adr], layout.actuator_force_adr])
     assert sorted(read.tolist()) == list(range(model.nsensordata))
     # The robot model's IMU sensors, put back, change nothing of the physics, to the last bit.
-    monkeypatch.setattr(names, "BASE_IMU_SENSORS", ())
-    with_imu = build_task_model(Morphology(stroke), env.terrain)
+    with_imu = build_task_model(Morphology(stroke), env.terrain, dropped_sensors=())
     assert with_imu.nsensordata == model.nsensordata + 16  # quaternion, gyro, accelerometer, two velocities
     models = (model, with_imu)
     datas = [mujoco.MjData(m) for m in models]

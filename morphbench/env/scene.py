@@ -28,10 +28,13 @@ def contact_sensor(geom: str) -> str:
 
 
 def build_task_model(
-    morphology: Morphology, terrain: TerrainMap, model_config: ModelConfig = ModelConfig()
+    morphology: Morphology, terrain: TerrainMap, model_config: ModelConfig = ModelConfig(),
+    dropped_sensors: tuple[str, ...] = names.BASE_IMU_SENSORS,
 ) -> mujoco.MjModel:
+    """dropped_sensors: the robot model's sensors the task does not read (a benchmark and a test
+    put them back to measure what they cost)."""
     spec = build_spec(morphology, model_config)
-    for sensor in names.BASE_IMU_SENSORS:
+    for sensor in dropped_sensors:
         spec.delete(spec.sensor(sensor))
     attach_to_spec(spec, terrain.heightfield, friction=model_config.floor_friction)
     watched = [names.BASE_GEOM] + [
