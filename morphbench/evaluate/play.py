@@ -39,7 +39,7 @@ def render_model(env, morphology: Morphology, base_xy_m: np.ndarray) -> mujoco.M
     drawn as it is."""
     terrain = env.terrain.heightfield
     if terrain.is_flat:
-        return env.physics._model
+        return env.physics.model
     window = terrain.window(tuple(base_xy_m.min(axis=0) - RENDER_MARGIN_M), tuple(base_xy_m.max(axis=0) + RENDER_MARGIN_M))
     return build_task_model(morphology, dataclasses.replace(env.terrain, heightfield=window))
 
