@@ -33,6 +33,7 @@ import numpy as np
 from mujoco import rollout
 
 import morphbench
+from morphbench.errors import MorphbenchError
 from morphbench.model import compile_model
 from morphbench.morphology import Morphology
 
@@ -158,6 +159,12 @@ def main() -> None:
     parser.add_argument("--training-iterations", type=int, default=48,
                         help="control steps per timing of the training table: whole PPO iterations of them")
     args = parser.parse_args()
+    if min(args.repeats, args.iterations, args.training_iterations) < 1:
+        raise MorphbenchError("--repeats, --iterations and --training-iterations must be at least 1.")
+    if args.training_preset:
+        from morphbench.train.config import resolve_config
+
+        resolve_config(args.training_preset)  # an unknown preset is refused before any timing
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__} "
           f"({jax.devices()[0].platform}), mujoco {mujoco.__version__}; threads {args.threads}")
     print("| stroke | joints | terrain | envs | task env steps/s | task physics steps/s | callback alone "
@@ -205,4 +212,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from harness import run
+
+    run(main)

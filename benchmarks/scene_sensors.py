@@ -25,6 +25,7 @@ from harness import run
 
 import morphbench
 from morphbench.env.scene import build_task_model
+from morphbench.errors import MorphbenchError
 from morphbench.morphology import Morphology
 
 
@@ -36,6 +37,8 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=20)
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
+    if min(args.repeats, args.iterations) < 1:
+        raise MorphbenchError("--repeats and --iterations must be at least 1.")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__}, mujoco {mujoco.__version__}")
     print("| stroke | terrain | envs | physics steps/s, the task's scene | with the five IMU sensors | ratio |")
     print("| --- | --- | --- | --- | --- | --- |")

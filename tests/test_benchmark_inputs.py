@@ -22,6 +22,9 @@ CASES = [
     ("cot_by_joint.py", ["{missing}"], "is not a training run"),
     ("policy_action.py", ["{missing}"], "is not a training run"),
     ("policy_action.py", ["{missing}", "--terrain", "flat,wavy"], "one terrain kind"),
+    ("env_throughput.py", ["--training-preset", "nope"], "Unknown preset"),
+    ("env_throughput.py", ["--repeats", "0"], "at least 1"),
+    ("scene_sensors.py", ["--iterations", "0"], "at least 1"),
 ]
 
 
