@@ -23,6 +23,7 @@ replay makes both sides do the same physics.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import platform
 import time
@@ -42,14 +43,10 @@ def _actions(env, num_envs: int) -> jax.Array:
     return 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
 
 
-_COMPILED: dict[int, tuple] = {}
-
-
+@functools.cache
 def _compiled(env) -> tuple:
     """jit(vmap(reset)) and jit(vmap(step)) of one env, built once: repeats reuse the compile."""
-    if id(env) not in _COMPILED:
-        _COMPILED[id(env)] = (env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)))
-    return _COMPILED[id(env)][1:]
+    return jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
 
 
 def env_steps_per_s(env, num_envs: int, iterations: int, visited: list | None = None) -> float:
@@ -80,23 +77,17 @@ def _targets(env, num_envs: int) -> np.ndarray:
                    layout.ctrl_low, layout.ctrl_high)
 
 
-def _replayed_physics_steps_per_s(env, visited: list, threads: int, plain: mujoco.MjModel | None = None) -> float:
+def _replayed_physics_steps_per_s(env, visited: list, threads: int, model: mujoco.MjModel | None = None) -> float:
     """mujoco.rollout from exactly the states the task's timed steps started from, at the same
-    targets, with no task logic: the physics the task did, alone. Like the task's callback, each
-    control step starts from qpos and qvel only (no warm start), at the same time, on the same
-    randomised model of each robot; or, given `plain`, on that one model (the plain scene)."""
-    model = plain if plain is not None else env.physics.model
-    substeps, num_envs = env.physics.substeps, visited[0][0].shape[0]
+    targets, with no task logic: the physics the task did, alone. The states are packed as the
+    task's callback packs them (`start_states`), on each robot's randomised model; or, given
+    `model` (the plain scene, say; it must have the task's joints), on that one model for all."""
+    physics = env.physics
+    substeps, num_envs = physics.substeps, visited[0][0].shape[0]
     controls = np.repeat(_targets(env, num_envs)[:, None, :], substeps, axis=1)
-    starts = []
-    for qpos, qvel, variant in visited:
-        state = np.zeros((num_envs, mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
-        state[:, 0] = env.physics.start_time_s
-        state[:, 1:1 + model.nq] = qpos
-        state[:, 1 + model.nq:1 + model.nq + model.nv] = qvel
-        models = [plain] * num_envs if plain is not None else env.physics.variant_models(variant)
-        starts.append((models, state))
-    datas = [mujoco.MjData(model) for _ in range(threads)]
+    starts = [([model] * num_envs if model is not None else physics.variant_models(variant),
+               physics.start_states(qpos, qvel)) for qpos, qvel, variant in visited]
+    datas = [mujoco.MjData(model if model is not None else physics.model) for _ in range(threads)]
     with rollout.Rollout(nthread=threads) as runner:
         runner.rollout(starts[0][0], datas, starts[0][1], controls, nstep=substeps)  # warm-up
         start = time.perf_counter()
@@ -134,9 +125,9 @@ def training_against_task(stroke: float, preset: str, iterations: int, repeats: 
         state, env_state, _ = learner.iteration(state, env_state)
     jax.block_until_ready(state)
     task, training = [], []
+    runs = max(1, iterations // config.ppo.unroll_length)
     for _ in range(repeats):
         task.append(env_steps_per_s(env, config.ppo.num_envs, iterations))
-        runs = max(1, iterations // config.ppo.unroll_length)
         start = time.perf_counter()
         for _ in range(runs):
             state, env_state, _ = learner.iteration(state, env_state)
@@ -186,7 +177,7 @@ def main() -> None:
                     times["callback"].append(_callback_physics_steps_per_s(env, visited))
                     times["raw"].append(_replayed_physics_steps_per_s(env, visited, args.threads))
                     if terrain == "flat":
-                        times["plain"].append(_replayed_physics_steps_per_s(env, visited, args.threads, plain=plain))
+                        times["plain"].append(_replayed_physics_steps_per_s(env, visited, args.threads, model=plain))
                 task, callback, raw = (float(np.median(times[k])) for k in ("task", "callback", "raw"))
                 cells = [f"{stroke:g}", str(env.action_size), terrain, str(num_envs), f"{task / substeps:,.0f}",
                          f"{task:,.0f}", f"{callback:,.0f}", f"{raw:,.0f}", f"{task / raw:.2f}"]

@@ -52,8 +52,8 @@ def main() -> None:
                 env_steps_per_s(env, num_envs, args.iterations, visited)
                 task, with_imu = [], []
                 for _ in range(args.repeats):
-                    task.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), plain=env.physics.model))
-                    with_imu.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), plain=imu))
+                    task.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), model=env.physics.model))
+                    with_imu.append(_replayed_physics_steps_per_s(env, visited, os.cpu_count(), model=imu))
                 a, b = float(np.median(task)), float(np.median(with_imu))
                 print(f"| {stroke:g} | {terrain} | {num_envs} | {a:,.0f} | {b:,.0f} | {a / b:.2f} |", flush=True)
 

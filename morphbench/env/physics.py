@@ -137,7 +137,6 @@ class MjxBackend:
 
 class MujocoBackend:
     name = "mujoco"
-    start_time_s = _START_TIME_S
 
     def __init__(self, model: mujoco.MjModel, pool: VariantPool, substeps: int,
                  base_body: int, terrain_geom: int, threads: int | None = None):
@@ -161,6 +160,14 @@ class MujocoBackend:
         """The randomised model of each robot, by its variant index."""
         return [self._variants[i] for i in np.asarray(variant).reshape(-1)]
 
+    def start_states(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        """mujoco.rollout's initial states [robots, state]: qpos and qvel only (no warm start), at
+        a positive time, so that MuJoCo C's silent reset on a blow-up shows as time 0."""
+        state = np.zeros((qpos.shape[0], self._state_size))
+        state[:, self._qpos], state[:, self._qvel] = qpos, qvel
+        state[:, 0] = _START_TIME_S
+        return state
+
     def step(self, qpos, qvel, ctrl, variant):
         shapes = (
             jax.ShapeDtypeStruct(qpos.shape, jnp.float32),
@@ -180,9 +187,7 @@ class MujocoBackend:
         ctrl = np.asarray(ctrl, np.float64).reshape(-1, self._model.nu)
         variant = np.broadcast_to(np.asarray(variant), batch_shape).reshape(-1)
         count = qpos.shape[0]
-        state = np.zeros((count, self._state_size))
-        state[:, self._qpos], state[:, self._qvel] = qpos, qvel
-        state[:, 0] = _START_TIME_S
+        state = self.start_states(qpos, qvel)
         controls = np.repeat(ctrl[:, None, :], self.substeps, axis=1)
         models = self.variant_models(variant)
         states = np.empty((count, self.substeps, self._state_size))
