@@ -174,6 +174,20 @@ def test_the_recipe_is_the_same_for_both_strokes_apart_from_sizes():
         assert recipe_hash(resolve_config("smoke", change)) != recipe_hash(config)
 
 
+def test_an_iteration_returns_the_types_it_takes_so_it_compiles_once():
+    # A weakly typed leaf (a Python float's dtype) that comes back strongly typed from the first
+    # iteration makes jit compile the whole iteration again for the second.
+    config = resolve_config("quick")
+    env = wrap_for_training(make_env(0.0, config.terrain, "mujoco", 0, **dict(config.task_overrides)))
+    learner = Learner(env, config.ppo)
+    inputs = (learner.init(0), learner.reset_envs(jax.random.PRNGKey(0)))
+    outputs = jax.eval_shape(learner._iteration, *inputs)[:2]
+    changed = [jax.tree_util.keystr(path) for (path, before), after
+               in zip(jax.tree_util.tree_leaves_with_path(inputs), jax.tree.leaves(outputs))
+               if jax.typeof(before) != jax.typeof(after)]
+    assert changed == []
+
+
 def test_scan_weights_can_start_at_zero_and_nothing_else_changes():
     config = resolve_config("smoke")
     env = wrap_for_training(make_env(0.0, config.terrain, "mujoco", 0, **dict(config.task_overrides)))

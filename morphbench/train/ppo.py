@@ -79,7 +79,8 @@ def _mean_and_learned_spread(observation_size: int, action_size: int, config: PP
 
     def init(key):
         layers = mean.init(key, jnp.zeros((1, observation_size)))["params"]
-        return {"params": {**layers, "spread": jnp.full((action_size,), start)}}
+        # float32 by name: a weakly typed spread would make the second iteration compile again.
+        return {"params": {**layers, "spread": jnp.full((action_size,), start, jnp.float32)}}
 
     def apply(normalizer_params, params, obs):
         layers = {name: value for name, value in params["params"].items() if name != "spread"}
