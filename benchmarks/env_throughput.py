@@ -3,9 +3,11 @@
 Usage: python benchmarks/env_throughput.py [--envs 256,1024] [--strokes 0,0.15] [--terrains flat,curriculum]
                                            [--mjx-envs 64] [--threads 2] [--iterations 20] [--repeats 5]
 
-For each stroke (12 or 16 actuated joints), terrain and env count: (a) the `mujoco` backend: jitted,
-vmapped `env.step` of the full task (observations, rewards, curriculum, randomisation,
-auto-reset), random actions in ±0.3; (b) the task's physics callback alone, numpy in and out, on
+For each stroke (12 or 16 actuated joints), terrain and env count: (a) the `mujoco` backend: the
+jitted batched step that training takes (`wrap_for_training(env).step`: the full task, with
+observations, rewards, curriculum, randomisation, and the auto-reset only where an episode ended),
+random actions in ±0.3, beside it plain `jax.vmap(env.step)` (every robot's next episode built at
+every step) and how many episodes the timed steps ended; (b) the task's physics callback alone, numpy in and out, on
 the states (a) visited; (c) the raw limit: `mujoco.rollout` on the task's own randomised models,
 same substeps, same threads, from exactly the states (a)'s timed steps started from, at the joint
 targets its actions give, with no task logic; (d) on flat ground also the same replay on the plain
@@ -34,6 +36,7 @@ import numpy as np
 from mujoco import rollout
 
 import morphbench
+from morphbench.env import wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.model import compile_model
 from morphbench.morphology import Morphology
@@ -45,14 +48,18 @@ def _actions(env, num_envs: int) -> jax.Array:
 
 @functools.cache
 def _compiled(env) -> tuple:
-    """jit(vmap(reset)) and jit(vmap(step)) of one env, built once: repeats reuse the compile."""
-    return jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
+    """jit(vmap(reset)), and the training's step and jit(vmap(step)) of one env, built once."""
+    batched = wrap_for_training(env)
+    return jax.jit(batched.reset), {"training": jax.jit(batched.step), "vmap": jax.jit(jax.vmap(env.step))}
 
 
-def env_steps_per_s(env, num_envs: int, iterations: int, visited: list | None = None) -> float:
-    """Timed env.step of the full task; `visited`, if given, receives the (qpos, qvel, variant) each
-    timed step started from (collected in a second, untimed pass: the steps are deterministic)."""
-    reset, step = _compiled(env)
+def env_steps_per_s(env, num_envs: int, iterations: int, visited: list | None = None,
+                    ended: list | None = None, step: str = "training") -> float:
+    """Timed batched step of the full task (`step`: "training" or "vmap"); `visited`, if given,
+    receives the (qpos, qvel, variant) each timed step started from, and `ended` how many episodes
+    it ended (collected in a second, untimed pass: the steps are deterministic)."""
+    reset, steps = _compiled(env)
+    step = steps[step]
     actions = _actions(env, num_envs)
     start_state = step(reset(jax.random.split(jax.random.PRNGKey(0), num_envs)), actions)
     jax.block_until_ready(start_state.obs)
@@ -68,6 +75,8 @@ def env_steps_per_s(env, num_envs: int, iterations: int, visited: list | None = 
             visited.append(tuple(np.asarray(x) for x in
                                  (state.pipeline_state.qpos, state.pipeline_state.qvel, state.info["variant"])))
             state = step(state, actions)
+            if ended is not None:
+                ended.append(int(state.done.sum()))
     return num_envs * iterations / elapsed
 
 
@@ -120,9 +129,7 @@ def training_against_task(stroke: float, preset: str, iterations: int, repeats: 
     config = resolve_config(preset)
     env = morphbench.make_env(stroke, config.terrain, "mujoco", 0, **dict(config.task_overrides))
     learner, state, env_state = preset_learner(env, config.ppo)
-    # Two calls: the state the first returns is typed as it stays (weak types), so it compiles again.
-    for _ in range(2):
-        state, env_state, _ = learner.iteration(state, env_state)
+    state, env_state, _ = learner.iteration(state, env_state)
     jax.block_until_ready(state)
     task, training = [], []
     runs = max(1, iterations // config.ppo.unroll_length)
@@ -158,28 +165,31 @@ def main() -> None:
         resolve_config(args.training_preset)  # an unknown preset is refused before any timing
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__} "
           f"({jax.devices()[0].platform}), mujoco {mujoco.__version__}; threads {args.threads}")
-    print("| stroke | joints | terrain | envs | task env steps/s | task physics steps/s | callback alone "
+    print("| stroke | joints | terrain | envs | episodes ended per step | vmap(env.step) env steps/s "
+          "| task env steps/s | task physics steps/s | callback alone "
           "| rollout of the same states, task model | ratio | the same on the plain scene | ratio |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for stroke in [float(s) for s in args.strokes.split(",")]:
         plain = compile_model(Morphology(stroke))
         for terrain in args.terrains.split(","):
             env = morphbench.make_env(stroke, terrain=terrain, backend="mujoco", threads=args.threads)
             substeps = env.physics.substeps
             for num_envs in [int(n) for n in args.envs.split(",")]:
-                visited = []
-                env_steps_per_s(env, num_envs, args.iterations, visited)
+                visited, ended = [], []
+                env_steps_per_s(env, num_envs, args.iterations, visited, ended)
                 # The host's speed drifts by tens of per cent within minutes: the four are timed in
                 # turn, `--repeats` times, and each figure is its median.
-                times = {"task": [], "callback": [], "raw": [], "plain": []}
+                times = {"vmap": [], "task": [], "callback": [], "raw": [], "plain": []}
                 for _ in range(args.repeats):
+                    times["vmap"].append(env_steps_per_s(env, num_envs, args.iterations, step="vmap"))
                     times["task"].append(env_steps_per_s(env, num_envs, args.iterations) * substeps)
                     times["callback"].append(_callback_physics_steps_per_s(env, visited))
                     times["raw"].append(_replayed_physics_steps_per_s(env, visited, args.threads))
                     if terrain == "flat":
                         times["plain"].append(_replayed_physics_steps_per_s(env, visited, args.threads, model=plain))
                 task, callback, raw = (float(np.median(times[k])) for k in ("task", "callback", "raw"))
-                cells = [f"{stroke:g}", str(env.action_size), terrain, str(num_envs), f"{task / substeps:,.0f}",
+                cells = [f"{stroke:g}", str(env.action_size), terrain, str(num_envs), f"{np.mean(ended):.1f}",
+                         f"{np.median(times['vmap']):,.0f}", f"{task / substeps:,.0f}",
                          f"{task:,.0f}", f"{callback:,.0f}", f"{raw:,.0f}", f"{task / raw:.2f}"]
                 if terrain == "flat":
                     scene = float(np.median(times["plain"]))

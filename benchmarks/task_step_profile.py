@@ -5,12 +5,14 @@ Usage: python benchmarks/task_step_profile.py [--strokes 0.15] [--envs 256,1024]
 For each task (the paper's defaults, and the quick preset's: no noise on the height scan), stroke
 and robot count, on flat ground (a plane), random actions in ±0.3:
 
-- the whole jitted, vmapped `env.step` with the `mujoco` backend, and the part of it spent in the
-  physics callback (`mujoco.rollout` and its copies), timed inside the callback;
+- the whole jitted batched step that training takes (`wrap_for_training(env).step`) with the
+  `mujoco` backend, and the part of it spent in the physics callback (`mujoco.rollout` and its
+  copies), timed inside the callback;
 - the task's JAX logic alone, the physics replaced by "stay put", and the same with one piece
   taken out at a time: the observation noise (`noise.enabled=false`), the auto-reset that builds a
-  fresh episode for every robot every step (`auto_reset=false`), and the two height scans (one
-  of the step, one of the fresh episode; replaced by the base height, which is what a plane gives).
+  fresh episode where one ended (`auto_reset=false`; until 2026-12-18 it built one for every robot
+  at every step), and the height scans (the step's, and a fresh episode's; replaced by the base
+  height, which is what a plane gives).
 
 The pieces overlap (the fresh episode's observation has noise and a scan), so their costs do not
 add up to the whole.
@@ -30,6 +32,7 @@ from harness import run
 import morphbench
 import morphbench.env.locomotion as locomotion
 from morphbench import validate
+from morphbench.env import wrap_for_training
 from morphbench.sweep.spec import parse_list
 from morphbench.train.config import PRESETS
 
@@ -55,7 +58,8 @@ class _StayPut:
 
 
 def _ms_per_step(env, num_envs: int, repeats: int, after_compile=lambda: None) -> float:
-    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
+    batched = wrap_for_training(env)  # the step training takes: the auto-reset only where done
+    reset, step = jax.jit(batched.reset), jax.jit(batched.step)
     state = reset(jax.random.split(jax.random.PRNGKey(0), num_envs))
     actions = 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
     jax.block_until_ready(step(state, actions).obs)

@@ -14,6 +14,7 @@ from brax.envs.wrappers.training import VmapWrapper
 
 import morphbench
 from morphbench.env import wrap_for_training
+from morphbench.env.batched import restart_batch_size
 from morphbench.env.observation import part_slices
 from morphbench.env.scene import build_task_model
 from morphbench.errors import MorphbenchError
@@ -214,6 +215,31 @@ def test_training_wrapper_is_vmap_only(curriculum_env):
     assert isinstance(wrapped, VmapWrapper) and wrapped.env is curriculum_env.env
     with pytest.raises(MorphbenchError, match="repeats no actions"):
         wrap_for_training(curriculum_env.env, episode_length=1000, action_repeat=2)
+
+
+def test_training_restarts_only_the_robots_that_are_done_as_vmap_would(curriculum_env):
+    env = curriculum_env.env
+    batched = jax.jit(wrap_for_training(env).step)
+    assert restart_batch_size(CURRICULUM_ROBOTS) == 1
+    state, _ = curriculum_env.hold(curriculum_env.start(CURRICULUM_ROBOTS), 3, 0.1)
+    action = jnp.full((CURRICULUM_ROBOTS, env.action_size), 0.1)
+    last_step = env.config.steps(env.config.episode_length_s) - 1
+    # None done, one (a gathered restart), two and all (the whole batch restarted).
+    for ending in ([], [5], [2, 6], list(range(CURRICULUM_ROBOTS))):
+        steps = state.info["steps"].at[jnp.asarray(ending, jnp.int32)].set(last_step)
+        before = state.replace(info={**state.info, "steps": steps})
+        expected, got = curriculum_env.step(before, action), batched(before, action)
+        assert np.flatnonzero(np.asarray(got.done)).tolist() == ending
+        restarted = np.asarray(got.info["steps"]) == 0
+        assert np.flatnonzero(restarted).tolist() == ending
+        assert np.array_equal(np.asarray(got.info["steps"])[~restarted], np.asarray(steps)[~restarted] + 1)
+        # Everything to the bit but a restarted robot's observation noise, whose last bit XLA may
+        # round differently inside the restart loop.
+        np.testing.assert_array_equal(got.obs[~restarted], expected.obs[~restarted])
+        np.testing.assert_allclose(got.obs, expected.obs, rtol=0, atol=1e-6)
+        for (path, want), have in zip(jax.tree_util.tree_leaves_with_path(expected.replace(obs=0)),
+                                      jax.tree.leaves(got.replace(obs=0))):
+            assert np.array_equal(np.asarray(want), np.asarray(have)), jax.tree_util.keystr(path)
 
 
 def test_flat_ground_is_a_plane_and_other_terrains_a_height_field(flat_mujoco, curriculum_env):

@@ -5,8 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import morphbench._quiet_mjx  # noqa: F401, I001  (first: silences mjx's Warp notice before brax or mjx load it)
-from brax.envs.wrappers.training import VmapWrapper
-
+from morphbench.env.batched import TrainingEnv
 from morphbench.env.config import TaskConfig, apply_overrides, check_task
 from morphbench.env.locomotion import LocomotionEnv, PhysicsState
 from morphbench.env.physics import VariantPool, make_backend, resolve_backend
@@ -75,8 +74,8 @@ def make_env(
 
 
 def wrap_for_training(env: LocomotionEnv, episode_length: int | None = None, action_repeat: int = 1,
-                      randomization_fn: Any = None) -> VmapWrapper:
-    """The `wrap_env_fn` for Brax's ppo.train: vmap only, since the env resets itself."""
+                      randomization_fn: Any = None) -> TrainingEnv:
+    """The `wrap_env_fn` for Brax's ppo.train: vmap (and the env's own restart), nothing else."""
     if action_repeat != 1 or randomization_fn is not None:
         raise MorphbenchError("The locomotion env repeats no actions and randomises itself.")
-    return VmapWrapper(env)
+    return TrainingEnv(env)

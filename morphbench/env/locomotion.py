@@ -7,7 +7,9 @@ vmappable. The physics goes through a `PhysicsBackend` (MJX or MuJoCo C); nothin
 Episodes end on base–terrain contact, on a physics blow-up (NaN or a velocity beyond
 `blow_up_velocity`), or after `episode_length_s`. With `auto_reset`, `step` starts the robot's next
 episode itself: curriculum update, new tile, command, randomised world. Brax's own auto-reset
-would restore the first state forever (DESIGN.md), so training wraps this env in `VmapWrapper` only.
+would restore the first state forever (DESIGN.md), so training takes this env with no Brax wrapper
+but vmap: `TrainingEnv` (env/batched.py), which calls `step`'s two halves, `advance` and
+`restart_if_done`, and restarts only the robots that are done.
 """
 
 from __future__ import annotations
@@ -104,6 +106,16 @@ class LocomotionEnv(Env):
         return self._start_episode(start_key, row, col, self._zero_metrics())
 
     def step(self, state: State, action: jax.Array) -> State:
+        next_state, restart_key = self.advance(state, action)
+        if not self.config.auto_reset:
+            return next_state
+        return self.restart_if_done(next_state, restart_key)
+
+    # --- the step's two halves, for a batched caller that restarts only the robots that are done ---
+
+    def advance(self, state: State, action: jax.Array) -> tuple[State, jax.Array]:
+        """One control step without the auto-reset, and the key with which this step's
+        `restart_if_done` draws the next episode: `step` is exactly the two in turn."""
         config, layout, info = self.config, self.layout, state.info
         rng, push_key, noise_key, command_key, reset_key = jax.random.split(info["rng"], 5)
         action = jnp.clip(action, -1.0, 1.0)
@@ -186,10 +198,7 @@ class LocomotionEnv(Env):
         }
         info["commanded_xy"], info["commanded_yaw"] = commanded_step(
             info["commanded_xy"], info["commanded_yaw"], info["command"], config.control_dt_s)
-        next_state = State(safe, obs, reward, done.astype(jnp.float32), metrics, info)
-        if not config.auto_reset:
-            return next_state
-        return self._auto_reset(next_state, reset_key)
+        return State(safe, obs, reward, done.astype(jnp.float32), metrics, info), reset_key
 
     def base_height_m(self, qpos: jax.Array) -> jax.Array:
         """Base z above the mean ground under the height scan: what the base-height reward sees."""
@@ -308,8 +317,9 @@ class LocomotionEnv(Env):
         obs = self._observe(qpos, qvel, command, info["last_action"], noise_key)
         return State(physics, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
 
-    def _auto_reset(self, state: State, rng: jax.Array) -> State:
-        """Where the episode ended, start the next one; keep this step's reward, done and metrics."""
+    def restart_if_done(self, state: State, rng: jax.Array) -> State:
+        """Where the episode ended, start the next one; keep this step's reward, done and metrics.
+        A robot whose episode goes on comes back exactly as it was."""
         info = state.info
         level_key, tile_key, start_key = jax.random.split(rng, 3)
         rows, cols = self.terrain.shape
