@@ -14,7 +14,7 @@ from brax.envs.wrappers.training import VmapWrapper
 
 import morphbench
 from morphbench.env import wrap_for_training
-from morphbench.env.batched import restart_batch_size
+from morphbench.env.batched import restart_group_size
 from morphbench.env.observation import part_slices
 from morphbench.env.scene import build_task_model
 from morphbench.errors import MorphbenchError
@@ -220,7 +220,7 @@ def test_training_wrapper_is_vmap_only(curriculum_env):
 def test_training_restarts_only_the_robots_that_are_done_as_vmap_would(curriculum_env):
     env = curriculum_env.env
     batched = jax.jit(wrap_for_training(env).step)
-    assert restart_batch_size(CURRICULUM_ROBOTS) == 1
+    assert restart_group_size(CURRICULUM_ROBOTS) == 1
     state, _ = curriculum_env.hold(curriculum_env.start(CURRICULUM_ROBOTS), 3, 0.1)
     action = jnp.full((CURRICULUM_ROBOTS, env.action_size), 0.1)
     last_step = env.config.steps(env.config.episode_length_s) - 1

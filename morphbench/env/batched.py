@@ -5,8 +5,11 @@ command, height scan, observation) and keeps it only where the robot is done: un
 per-robot `where` cannot skip work. Most steps end no episode, or a few, so `TrainingEnv` steps
 the batch without the restart and then restarts only the robots that are done, gathered into
 small groups of their own; with none done it restarts nothing. Each robot's restart is the same
-pure function of its own state and key, so the batch comes out bit for bit as `vmap(env.step)`
-(tested).
+pure function of its own state and key, so the batch comes out as `vmap(env.step)`'s: to the bit
+but for a restarted robot's observation noise, whose last bit XLA may round differently (tested).
+In a whole training the compiled program differs too, and with it XLA's roundings here and there:
+quick trainings on flat ground came out identical to the bit, curriculum ones not
+(docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from morphbench.env.locomotion import LocomotionEnv
 RESTART_SHARE = 1 / 8
 
 
-def restart_batch_size(robots: int) -> int:
+def restart_group_size(robots: int) -> int:
     return max(1, round(robots * RESTART_SHARE))
 
 
@@ -32,7 +35,7 @@ def restart_done(env: LocomotionEnv, state: State, keys: jax.Array) -> State:
     a few at a time: one small batch size, so that XLA compiles the restart once."""
     robots = state.done.shape[0]
     done = state.done > 0
-    few = restart_batch_size(robots)
+    few = restart_group_size(robots)
     restart = jax.vmap(env.restart_if_done)
     # The done robots first, then padding that points at robot 0. Every group is gathered from the
     # state before any restart, so a robot gathered twice is restarted twice alike, and one that
