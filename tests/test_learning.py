@@ -4,9 +4,9 @@ This is the guard against a change that silently stops learning (a reward sign, 
 scale, a broken auto-reset): a few minutes of real PPO on the CPU, then the walking benchmark's
 forward command. The budget and threshold come from snapshots of this very training every 10
 iterations (docs/learning.md, "The learning test"): its deterministic policy, acting by its mean,
-first walks farther than 1 m at 210 iterations, 1.9–5.0 m in every snapshot from 230 on (none
-falling) and 4.3–5.0 m from 260 to 370; this test stops at LEARNING_ITERATIONS and asks for a fifth
-of the commanded distance.
+falls at 100–140 iterations, first walks steadily at 150 (3.5 m, none falling) and covers 4.0–5.4 m
+in every snapshot from 160 to 400, none falling; this test stops at LEARNING_ITERATIONS and asks for
+a fifth of the commanded distance.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ from morphbench.train.config import resolve_config
 from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy
 from morphbench.train.runner import train
 
-LEARNING_ITERATIONS = 300
-"""× 256 robots × 24 steps ≈ 1.8 M env steps: about 6–7 minutes on two cores (470–520 s at 370). 70 iterations after
-the first snapshot that walked steadily (230). Seeds 1 and 2 first walk at 340 and 360: the test
-guards seed 0's training, not every seed's (docs/learning.md)."""
+LEARNING_ITERATIONS = 220
+"""× 256 robots × 24 steps ≈ 1.35 M env steps: 70 iterations after the first snapshot that walked
+steadily (150). The test guards seed 0's training, not every seed's: seeds differ in when they
+first walk (docs/learning.md)."""
 MIN_FORWARD_M = 1.0
 """Of 5 m commanded (0.5 m/s for 10 s); a standing policy covers about 0.05 m."""
 

@@ -100,8 +100,9 @@ PRESETS: dict[str, TrainConfig] = {
     # rate and a small entropy cost let the spread narrow; the paper's 0.01 holds it at 0.7. One
     # learned spread per action (not one per state) learns faster and walks more precisely. A
     # discount of 0.97 (MuJoCo Playground's; a 0.7 s horizon instead of 2 s) leaves the robots
-    # standing for fewer iterations on every seed tried. A value network of [128, 128] walks as
-    # well as [256, 256] did and makes PPO's update, half of each iteration, about 40% cheaper.
+    # standing for fewer iterations on every seed tried. A [128, 128] value network instead of
+    # [256, 256] walks sooner on every seed tried and makes PPO's update, half of each iteration,
+    # about 40% cheaper (one of four final walking benchmarks missed a target).
     "quick": TrainConfig(
         preset="quick",
         ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
