@@ -102,7 +102,7 @@ PRESETS: dict[str, TrainConfig] = {
     # discount of 0.97 (MuJoCo Playground's; a 0.7 s horizon instead of 2 s) leaves the robots
     # standing for fewer iterations on every seed tried. A [128, 128] value network instead of
     # [256, 256] walks sooner on every seed tried and makes PPO's update, half of each iteration,
-    # about 40% cheaper (one of four final walking benchmarks missed a target).
+    # about 40% cheaper (one of six final walking benchmarks missed a target).
     "quick": TrainConfig(
         preset="quick",
         ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
