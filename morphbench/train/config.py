@@ -108,7 +108,7 @@ PRESETS: dict[str, TrainConfig] = {
         ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
                       value_hidden_layers=(128, 128), entropy_cost=0.001, discounting=0.97,
                       learning_rate_schedule="constant", learning_rate=3e-4, action_std="parameter"),
-        iterations=800,  # ≈ 4.9 M env steps, about 13 minutes on two quiet cores
+        iterations=800,  # ≈ 4.9 M env steps, about 8 minutes on two quiet cores (docs/benchmarks.md)
         terrain="flat",
         # On flat ground the 231 scan points all read the base height: their independent noise
         # made 79% of the observation pure noise, and with it the quick budget did not walk.
