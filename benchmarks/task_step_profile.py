@@ -1,6 +1,6 @@
 """Where the task's own step time goes, next to the physics it drives.
 
-Usage: python benchmarks/task_step_profile.py [--strokes 0.15] [--envs 256,1024] [--repeats 30]
+Usage: python benchmarks/task_step_profile.py [--strokes 0.15] [--envs 256,1024] [--repeats 30] [--rounds 3]
 
 For each task (the paper's defaults, and the quick preset's: no noise on the height scan), stroke
 and robot count, on flat ground (a plane), random actions in ±0.3:
@@ -16,6 +16,12 @@ and robot count, on flat ground (a plane), random actions in ±0.3:
 
 The pieces overlap (the fresh episode's observation has noise and a scan), so their costs do not
 add up to the whole.
+
+Two more rows replace the physics by a host callback of the same shapes that does no physics:
+one returns at once (the callback's round trip), one spins for as long as the physics callback
+took in the whole step. What the second costs beyond its spin is what a callback of that length
+costs by itself, whatever it computes: on the 2-core VM of docs/benchmarks.md, about 1 ms more
+than a short one, and the same with XLA's thread pool limited to one thread.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ import time
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from harness import run
 
 import morphbench
@@ -57,22 +64,49 @@ class _StayPut:
         return qpos, qvel, jnp.zeros(self._nsensordata)
 
 
-def _ms_per_step(env, num_envs: int, repeats: int, after_compile=lambda: None) -> float:
-    batched = wrap_for_training(env)  # the step training takes: the auto-reset only where done
+class _HostCallback:
+    """A physics backend that hands the batch to the host like MuJoCo C's, spins there for
+    `seconds` (read at each call) and returns the state it was given: the callback's own cost."""
+
+    name, substeps = "host callback", 4
+
+    def __init__(self, nsensordata: int, seconds: float = 0.0):
+        self.seconds, self._nsensordata = seconds, nsensordata
+
+    def _wait(self, qpos, qvel, ctrl, variant):
+        start = time.perf_counter()
+        while time.perf_counter() - start < self.seconds:
+            pass
+        sensors = np.zeros(np.shape(qpos)[:-1] + (self._nsensordata,), np.float32)
+        return np.asarray(qpos, np.float32), np.asarray(qvel, np.float32), sensors
+
+    def step(self, qpos, qvel, ctrl, variant):
+        shapes = (jax.ShapeDtypeStruct(qpos.shape, jnp.float32), jax.ShapeDtypeStruct(qvel.shape, jnp.float32),
+                  jax.ShapeDtypeStruct(qpos.shape[:-1] + (self._nsensordata,), jnp.float32))
+        return jax.pure_callback(self._wait, shapes, qpos, qvel, ctrl, variant, vmap_method="broadcast_all")
+
+
+def _step_timer(env, num_envs: int, repeats: int):
+    """Compiles the step training takes (the auto-reset only where done) and returns a function
+    that times `repeats` further steps: ms per step."""
+    batched = wrap_for_training(env)
     reset, step = jax.jit(batched.reset), jax.jit(batched.step)
-    state = reset(jax.random.split(jax.random.PRNGKey(0), num_envs))
     actions = 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
-    jax.block_until_ready(step(state, actions).obs)
-    after_compile()
-    start = time.perf_counter()
-    for _ in range(repeats):
-        state = step(state, actions)
-    jax.block_until_ready(state.obs)
-    return 1e3 * (time.perf_counter() - start) / repeats
+    state = [step(reset(jax.random.split(jax.random.PRNGKey(0), num_envs)), actions)]
+    jax.block_until_ready(state[0].obs)
+
+    def ms_per_step() -> float:
+        start = time.perf_counter()
+        for _ in range(repeats):
+            state[0] = step(state[0], actions)
+        jax.block_until_ready(state[0].obs)
+        return 1e3 * (time.perf_counter() - start) / repeats
+
+    return ms_per_step
 
 
-def whole_step(stroke: float, task: dict, num_envs: int, repeats: int) -> tuple[float, float]:
-    """ms per step of the whole task, and of it the ms spent inside the physics callback."""
+def whole_step(stroke: float, task: dict, num_envs: int, repeats: int):
+    """A timer of the whole task's step that returns (ms per step, of it ms inside the physics callback)."""
     env = morphbench.make_env(stroke, terrain="flat", backend="mujoco", **task)
     physics, inside = env.physics, [0.0]
     step_batch = physics.step_batch
@@ -84,11 +118,17 @@ def whole_step(stroke: float, task: dict, num_envs: int, repeats: int) -> tuple[
         return result
 
     physics.step_batch = timed
-    ms = _ms_per_step(env, num_envs, repeats, after_compile=lambda: inside.__setitem__(0, 0.0))
-    return ms, 1e3 * inside[0] / repeats
+    timer = _step_timer(env, num_envs, repeats)
+
+    def both() -> tuple[float, float]:
+        inside[0] = 0.0
+        ms = timer()
+        return ms, 1e3 * inside[0] / repeats
+
+    return both
 
 
-def logic_only(stroke: float, task: dict, change: dict, num_envs: int, repeats: int) -> float:
+def logic_only(stroke: float, task: dict, change: dict, num_envs: int, repeats: int):
     change = dict(change)
     no_scan = change.pop("no_scan", False)
     env = morphbench.make_env(stroke, terrain="flat", backend="mujoco", **{**task, **change})
@@ -97,9 +137,41 @@ def logic_only(stroke: float, task: dict, change: dict, num_envs: int, repeats: 
     if no_scan:
         locomotion.height_scan = lambda field, base_pos, yaw, offsets: jnp.full(offsets.shape[0], base_pos[2])
     try:
-        return _ms_per_step(env, num_envs, repeats)
+        return _step_timer(env, num_envs, repeats)  # the patch matters while it traces, here
     finally:
         locomotion.height_scan = original
+
+
+def host_callback(stroke: float, task: dict, num_envs: int, repeats: int):
+    """The timer of a step whose physics is `_HostCallback`, and that callback, to set its spin."""
+    env = morphbench.make_env(stroke, terrain="flat", backend="mujoco", **task)
+    env.physics = _HostCallback(env.layout.nsensordata)
+    return _step_timer(env, num_envs, repeats), env.physics
+
+
+def profile(stroke: float, task: dict, num_envs: int, repeats: int, rounds: int) -> list[tuple[str, float]]:
+    """Every row's ms per step: each timer runs once per round, all in turn; medians."""
+    whole = whole_step(stroke, task, num_envs, repeats)
+    logic = {name: logic_only(stroke, task, change, num_envs, repeats) for name, change in LOGIC_VARIANTS.items()}
+    at_once, _ = host_callback(stroke, task, num_envs, repeats)
+    spinning, spinner = host_callback(stroke, task, num_envs, repeats)
+    times = {name: [] for name in ("whole", "physics", *logic, "at once", "spinning", "spun")}
+    for _ in range(rounds):
+        ms, physics = whole()
+        times["whole"].append(ms)
+        times["physics"].append(physics)
+        for name, timer in logic.items():
+            times[name].append(timer())
+        times["at once"].append(at_once())
+        spinner.seconds = physics / 1e3  # as long as the physics took just now
+        times["spinning"].append(spinning())
+        times["spun"].append(physics)
+    median = {name: float(np.median(values)) for name, values in times.items()}
+    return [("whole step", median["whole"]), ("in the physics callback", median["physics"]),
+            ("outside it (task logic, policy-free)", median["whole"] - median["physics"]),
+            *((name, median[name]) for name in logic),
+            ("physics replaced by a host callback that returns at once", median["at once"]),
+            (f"... by one that spins as long as the physics callback ({median['spun']:.2f} ms)", median["spinning"])]
 
 
 def main() -> None:
@@ -107,22 +179,21 @@ def main() -> None:
     parser.add_argument("--strokes", default="0.15")
     parser.add_argument("--envs", default="256,1024")
     parser.add_argument("--repeats", default="30")
+    parser.add_argument("--rounds", default="3")
     args = parser.parse_args()
     strokes = parse_list(args.strokes, "strokes", float)
     counts = [validate.count(n, "number of robots", 1, 65_536) for n in parse_list(args.envs, "envs", int)]
     repeats = validate.count(args.repeats, "repeats", 1, 10_000)
+    rounds = validate.count(args.rounds, "rounds", 1, 100)
     print(f"{platform.machine()}, {os.cpu_count()} cores; jax {jax.__version__}; flat ground (a plane), "
-          f"mujoco backend, {repeats} steps timed after the compile")
+          f"mujoco backend; {repeats} steps timed after the compile, every row in turn, medians of {rounds}")
     print("| task | stroke | robots | what | ms per step | share of the whole step |")
     print("| --- | --- | --- | --- | --- | --- |")
     for task_name, task in TASKS.items():
         for stroke in strokes:
             for num_envs in counts:
-                whole, physics = whole_step(stroke, task, num_envs, repeats)
-                rows = [("whole step", whole), ("in the physics callback", physics),
-                        ("outside it (task logic, policy-free)", whole - physics)]
-                rows += [(name, logic_only(stroke, task, change, num_envs, repeats))
-                         for name, change in LOGIC_VARIANTS.items()]
+                rows = profile(stroke, task, num_envs, repeats, rounds)
+                whole = rows[0][1]
                 for name, ms in rows:
                     print(f"| {task_name} | {stroke:g} | {num_envs} | {name} | {ms:.2f} | {ms / whole:.0%} |",
                           flush=True)
