@@ -188,6 +188,27 @@ def test_an_iteration_returns_the_types_it_takes_so_it_compiles_once():
     assert changed == []
 
 
+def test_the_batch_keeps_only_the_next_observation_ppo_reads():
+    # Brax's loss bootstraps GAE from the value of the last step's next observation and reads no
+    # other: the batch keeps that one, and its update is the one of the whole [env, time] layout.
+    config = resolve_config("smoke")
+    env = wrap_for_training(make_env(0.15, config.terrain, "mujoco", 0, **dict(config.task_overrides)))
+    learner = Learner(env, config.ppo)
+    state = learner.init(0)
+    env_state, data, _ = jax.jit(learner._collect)(state, learner.reset_envs(jax.random.PRNGKey(1)), state.key)
+    envs, steps = config.ppo.num_envs, config.ppo.unroll_length
+    assert data.observation.shape == (envs, steps, env.observation_size)
+    assert data.next_observation.shape == (envs, 1, env.observation_size)
+    np.testing.assert_array_equal(data.next_observation[:, 0], env_state[0].obs)
+    # Any earlier next observations at all (here: noise) leave the update as it is.
+    earlier = jax.random.normal(jax.random.PRNGKey(2), (envs, steps - 1, env.observation_size))
+    whole = data._replace(next_observation=jnp.concatenate([earlier, data.next_observation], axis=1))
+    update = jax.jit(learner._update)
+    for kept, full in zip(jax.tree.leaves(update(state, data, jax.random.PRNGKey(3))),
+                          jax.tree.leaves(update(state, whole, jax.random.PRNGKey(3)))):
+        np.testing.assert_array_equal(kept, full)
+
+
 def test_scan_weights_can_start_at_zero_and_nothing_else_changes():
     config = resolve_config("smoke")
     env = wrap_for_training(make_env(0.0, config.terrain, "mujoco", 0, **dict(config.task_overrides)))

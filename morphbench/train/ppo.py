@@ -172,7 +172,7 @@ class Learner:
                 action=action,
                 reward=next_state.reward,
                 discount=1.0 - next_state.done,
-                next_observation=next_state.obs,
+                next_observation=(),  # PPO reads only the last step's; `_collect` puts it back
                 extras={"policy_extras": extras, "state_extras": {"truncation": next_state.info["truncation"]}},
             )
             ended = next_state.done
@@ -224,10 +224,14 @@ class Learner:
         return state._replace(optimizer_state=optimizer_state, params=params, normalizer_params=normalizer), losses
 
     def _collect(self, state: TrainingState, env_state, key: jax.Array):
-        """One batch with the current policy, as `_update` takes it: [env, time] trajectories."""
+        """One batch with the current policy, as `_update` takes it: [env, time] trajectories.
+        Of the next observations it keeps the last step's only ([env, 1, obs]), the one Brax's
+        loss reads (its value bootstraps GAE): the update is the same to the bit, and each epoch
+        shuffles half the data."""
         env_state, data, logged = self._unroll(env_state, self.make_policy(self.policy_params(state)), key)
         # [time, env] → [env, time]: each env's unroll is one trajectory for GAE.
-        return env_state, jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), data), logged
+        data = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), data)
+        return env_state, data._replace(next_observation=env_state[0].obs[:, None]), logged
 
     def _iteration(self, state: TrainingState, env_state):
         config = self.config
