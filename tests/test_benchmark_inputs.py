@@ -25,7 +25,7 @@ CASES = [
     ("env_throughput.py", ["--training-preset", "nope"], "Unknown preset"),
     ("env_throughput.py", ["--repeats", "0"], "at least 1"),
     ("scene_sensors.py", ["--iterations", "0"], "at least 1"),
-    ("task_step_profile.py", ["--rounds", "0"], "at least 1"),
+    ("task_step_profile.py", ["--rounds", "0"], "from 1 to 100, got 0"),
 ]
 
 
