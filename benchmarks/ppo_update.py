@@ -49,8 +49,8 @@ def networks_alone(learner, state, data, ppo):
     """A callable doing what every update must: each minibatch (the same count and size) through
     both networks, forward and backward, the observations normalised as the loss does."""
     network = learner.network
-    minibatches = jax.tree.map(
-        lambda x: jnp.reshape(x, (ppo.num_minibatches, -1) + x.shape[1:]), data.observation)
+    observation = data.observation  # [env, time, obs], split by envs as the update's shuffle does
+    minibatches = jnp.reshape(observation, (ppo.num_minibatches, -1) + observation.shape[1:])
     epochs = jnp.stack([minibatches] * ppo.num_updates_per_batch)
 
     def outputs(params, observation):
