@@ -51,22 +51,15 @@ def networks_alone(learner, state, data, ppo):
     network = learner.network
     observation = data.observation  # [env, time, obs], split by envs as the update's shuffle does
     minibatches = jnp.reshape(observation, (ppo.num_minibatches, -1) + observation.shape[1:])
-    epochs = jnp.stack([minibatches] * ppo.num_updates_per_batch)
+    every_minibatch = jnp.concatenate([minibatches] * ppo.num_updates_per_batch)  # of every epoch
 
     def outputs(params, observation):
         policy = network.policy_network.apply(state.normalizer_params, params.policy, observation)
         value = network.value_network.apply(state.normalizer_params, params.value, observation)
         return jnp.sum(policy) + jnp.sum(value)
 
-    gradient = jax.grad(outputs)
-
-    def every_minibatch(params, observations):
-        def one(carry, observation):
-            return carry, gradient(params, observation)
-        return jax.lax.scan(lambda c, batch: jax.lax.scan(one, c, batch), 0.0, observations)[1]
-
-    compiled = jax.jit(every_minibatch)
-    return lambda: compiled(state.params, epochs)
+    gradients = jax.jit(lambda params, batches: jax.lax.map(lambda batch: jax.grad(outputs)(params, batch), batches))
+    return lambda: gradients(state.params, every_minibatch)
 
 
 def main() -> None:

@@ -17,7 +17,7 @@ and robot count, on flat ground (a plane), random actions in ±0.3:
 The pieces overlap (the fresh episode's observation has noise and a scan), so their costs do not
 add up to the whole.
 
-Two more rows replace the physics by a host callback of the same shapes that does no physics:
+Two more rows keep MuJoCo C's host callback but replace its body by one that does no physics:
 one returns at once (the callback's round trip), one spins for as long as the physics callback
 took in the whole step. What the second costs beyond its spin is what a callback of that length
 costs by itself, whatever it computes: on the 2-core VM of docs/benchmarks.md, about 1 ms more
@@ -30,6 +30,7 @@ import argparse
 import os
 import platform
 import time
+import types
 
 import jax
 import jax.numpy as jnp
@@ -64,42 +65,21 @@ class _StayPut:
         return qpos, qvel, jnp.zeros(self._nsensordata)
 
 
-class _HostCallback:
-    """A physics backend that hands the batch to the host like MuJoCo C's, spins there for
-    `seconds` (read at each call) and returns the state it was given: the callback's own cost."""
-
-    name, substeps = "host callback", 4
-
-    def __init__(self, nsensordata: int, seconds: float = 0.0):
-        self.seconds, self._nsensordata = seconds, nsensordata
-
-    def _wait(self, qpos, qvel, ctrl, variant):
-        start = time.perf_counter()
-        while time.perf_counter() - start < self.seconds:
-            pass
-        sensors = np.zeros(np.shape(qpos)[:-1] + (self._nsensordata,), np.float32)
-        return np.asarray(qpos, np.float32), np.asarray(qvel, np.float32), sensors
-
-    def step(self, qpos, qvel, ctrl, variant):
-        shapes = (jax.ShapeDtypeStruct(qpos.shape, jnp.float32), jax.ShapeDtypeStruct(qvel.shape, jnp.float32),
-                  jax.ShapeDtypeStruct(qpos.shape[:-1] + (self._nsensordata,), jnp.float32))
-        return jax.pure_callback(self._wait, shapes, qpos, qvel, ctrl, variant, vmap_method="broadcast_all")
-
-
 def _step_timer(env, num_envs: int, repeats: int):
     """Compiles the step training takes (the auto-reset only where done) and returns a function
     that times `repeats` further steps: ms per step."""
     batched = wrap_for_training(env)
     reset, step = jax.jit(batched.reset), jax.jit(batched.step)
     actions = 0.3 * jax.random.uniform(jax.random.PRNGKey(1), (num_envs, env.action_size), minval=-1, maxval=1)
-    state = [step(reset(jax.random.split(jax.random.PRNGKey(0), num_envs)), actions)]
-    jax.block_until_ready(state[0].obs)
+    state = step(reset(jax.random.split(jax.random.PRNGKey(0), num_envs)), actions)
+    jax.block_until_ready(state.obs)
 
     def ms_per_step() -> float:
+        nonlocal state
         start = time.perf_counter()
         for _ in range(repeats):
-            state[0] = step(state[0], actions)
-        jax.block_until_ready(state[0].obs)
+            state = step(state, actions)
+        jax.block_until_ready(state.obs)
         return 1e3 * (time.perf_counter() - start) / repeats
 
     return ms_per_step
@@ -143,10 +123,21 @@ def logic_only(stroke: float, task: dict, change: dict, num_envs: int, repeats: 
 
 
 def host_callback(stroke: float, task: dict, num_envs: int, repeats: int):
-    """The timer of a step whose physics is `_HostCallback`, and that callback, to set its spin."""
+    """The timer of a step whose physics callback does no physics: MuJoCo C's own callback, its
+    body replaced by one that spins for `spin.seconds` (read at each call) and returns the state
+    it was given; and `spin`, to set."""
     env = morphbench.make_env(stroke, terrain="flat", backend="mujoco", **task)
-    env.physics = _HostCallback(env.layout.nsensordata)
-    return _step_timer(env, num_envs, repeats), env.physics
+    nsensordata, spin = env.layout.nsensordata, types.SimpleNamespace(seconds=0.0)
+
+    def no_physics(qpos, qvel, ctrl, variant):
+        start = time.perf_counter()
+        while time.perf_counter() - start < spin.seconds:
+            pass
+        sensors = np.zeros(np.shape(qpos)[:-1] + (nsensordata,), np.float32)
+        return np.asarray(qpos, np.float32), np.asarray(qvel, np.float32), sensors
+
+    env.physics.step_batch = no_physics
+    return _step_timer(env, num_envs, repeats), spin
 
 
 def profile(stroke: float, task: dict, num_envs: int, repeats: int, rounds: int) -> list[tuple[str, float]]:
@@ -154,8 +145,8 @@ def profile(stroke: float, task: dict, num_envs: int, repeats: int, rounds: int)
     whole = whole_step(stroke, task, num_envs, repeats)
     logic = {name: logic_only(stroke, task, change, num_envs, repeats) for name, change in LOGIC_VARIANTS.items()}
     at_once, _ = host_callback(stroke, task, num_envs, repeats)
-    spinning, spinner = host_callback(stroke, task, num_envs, repeats)
-    times = {name: [] for name in ("whole", "physics", *logic, "at once", "spinning", "spun")}
+    spinning, spin = host_callback(stroke, task, num_envs, repeats)
+    times = {name: [] for name in ("whole", "physics", *logic, "at once", "spinning")}
     for _ in range(rounds):
         ms, physics = whole()
         times["whole"].append(ms)
@@ -163,15 +154,14 @@ def profile(stroke: float, task: dict, num_envs: int, repeats: int, rounds: int)
         for name, timer in logic.items():
             times[name].append(timer())
         times["at once"].append(at_once())
-        spinner.seconds = physics / 1e3  # as long as the physics took just now
+        spin.seconds = physics / 1e3  # as long as the physics took just now
         times["spinning"].append(spinning())
-        times["spun"].append(physics)
     median = {name: float(np.median(values)) for name, values in times.items()}
     return [("whole step", median["whole"]), ("in the physics callback", median["physics"]),
             ("outside it (task logic, policy-free)", median["whole"] - median["physics"]),
             *((name, median[name]) for name in logic),
             ("physics replaced by a host callback that returns at once", median["at once"]),
-            (f"... by one that spins as long as the physics callback ({median['spun']:.2f} ms)", median["spinning"])]
+            (f"... by one that spins as long as the physics callback ({median['physics']:.2f} ms)", median["spinning"])]
 
 
 def main() -> None:
