@@ -140,9 +140,12 @@ def test_curriculum_promotes_far_walkers_and_demotes_short_ones(curriculum_env):
     # A circle's chord is what counts: 1.2 m where a perfect tracker went 2 m keeps the level.
     circling = _end_episode(curriculum_env, state, walked_m=1.2, commanded_m=2.0)
     np.testing.assert_array_equal(circling.info["terrain_row"], rows)
-    fallen = _end_episode(curriculum_env, state, walked_m=5.0, commanded_m=5.0, fell=True)
+    fallen = _end_episode(curriculum_env, state, walked_m=3.0, commanded_m=3.0, fell=True)
     assert bool(jnp.all(fallen.done == 1.0)) and bool(jnp.all(fallen.info["truncation"] == 0.0))
     np.testing.assert_array_equal(fallen.info["terrain_row"], np.maximum(rows - 1, 0))
+    # A robot that fell after crossing its tile's ground (past 4 m) is promoted all the same.
+    far_then_fell = _end_episode(curriculum_env, state, walked_m=5.0, commanded_m=5.0, fell=True)
+    np.testing.assert_array_equal(far_then_fell.info["terrain_row"], rows + 1)
     # ... and each robot is respawned on its new tile's platform.
     spawn = curriculum_env.env.terrain.spawn_origins_m
     rows2, cols = np.asarray(promoted.info["terrain_row"]), np.asarray(promoted.info["terrain_col"])

@@ -129,7 +129,10 @@ def test_random_obstacle_heights_sizes_pits_and_cover_at_evaluation():
 def test_wavy_amplitude_and_wave_count():
     params = gen.eval_params("wavy")
     heights = gen.generate_tile(params, 0)
-    assert (heights.max() - heights.min()) / 2 == pytest.approx(0.35, rel=0.01)
+    assert heights.max() - heights.min() == pytest.approx(0.35, rel=0.01)  # the paper's 0.35 m, crest to trough
+    # ... so its steepest slope is the training's top one, 0.4 rad.
+    slope = np.hypot(*np.gradient(heights, RES))
+    assert np.arctan(slope.max()) == pytest.approx(0.39, abs=0.01)
     # Along a line through a crest (y = a quarter wavelength), 3 waves cross zero 5 times inside.
     row = round(GEOMETRY.size_m / (4 * params.waves) / RES)
     line = heights[row, 1:]

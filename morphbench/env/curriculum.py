@@ -21,11 +21,12 @@ def next_level(
     distance_m is the robot's displacement from its start, commanded_distance_m what a perfect
     tracker of its commands would have covered from the same start: both straight lines, so a
     circle commanded by a yaw rate is judged against its own chord, not its arc. Promoted when it
-    walked farther than promote_distance_m without falling; demoted when it fell, or walked less than
+    walked farther than promote_distance_m, even if it fell afterwards: it crossed its level's
+    ground to get there (legged_gym); demoted otherwise when it fell, or walked less than
     demote_fraction of commanded_distance_m; beyond the last level it is sent to a random level,
     so that the hardest robots keep revisiting the rest (legged_gym).
     """
-    promote = (distance_m > promote_distance_m) & ~fell
+    promote = distance_m > promote_distance_m
     demote = (fell | (distance_m < demote_fraction * commanded_distance_m)) & ~promote
     level = level_index + promote.astype(jnp.int32) - demote.astype(jnp.int32)
     random_level = jax.random.randint(rng, (), 0, num_levels)

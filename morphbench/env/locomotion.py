@@ -5,9 +5,9 @@ action_size); every method is a pure function of its inputs, written for one rob
 vmappable. The physics goes through a `PhysicsBackend` (MJX or MuJoCo C); nothing here knows which.
 
 Episodes end on base–terrain contact, on a physics blow-up (NaN or a velocity beyond
-`blow_up_velocity`), or after `episode_length_s`. With `auto_reset`, `step` starts the robot's next
+`blow_up_velocity`), or as a time-out after `episode_length_s` or at the height field's edge. With `auto_reset`, `step` starts the robot's next
 episode itself: curriculum update, new tile, command, randomised world. Brax's own auto-reset
-would restore the first state forever (DESIGN.md), so training takes this env with no Brax wrapper
+would restore the first state forever (docs/architecture.md), so training takes this env with no Brax wrapper
 but vmap: `TrainingEnv` (env/batched.py), which calls `step`'s two halves, `advance` and
 `restart_if_done`, and restarts only the robots that are done.
 """
@@ -30,6 +30,11 @@ from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
 from morphbench.env.scene import SceneLayout
 from morphbench.terrain.maps import TerrainMap
 from morphbench.terrain.scan import HeightFieldArrays, ScanGrid, height_scan
+
+
+EDGE_MARGIN_M = 1.5
+"""An episode ends (as a time-out, not a fall) when the base comes this close to the height
+field's edge: the scan reaches 1 m ahead, and past the edge the robot would fall into nothing."""
 
 
 class PhysicsState(NamedTuple):
@@ -70,6 +75,11 @@ class LocomotionEnv(Env):
         self._ctrl_low = jnp.asarray(layout.ctrl_low, jnp.float32)
         self._ctrl_high = jnp.asarray(layout.ctrl_high, jnp.float32)
         self._effort = jnp.asarray(layout.effort_limit, jnp.float32)
+        field = terrain.heightfield
+        # A height field ends: past its edge there is no ground. A plane has no edge.
+        half = np.asarray(field.extent_xy_m) / 2 - EDGE_MARGIN_M
+        self._ground_half_extent = None if field.is_flat else jnp.asarray(half, jnp.float32)
+        self._ground_centre = jnp.asarray(field.centre_xy_m, jnp.float32)
 
     # --- Brax's Env interface -------------------------------------------------------------
 
@@ -160,7 +170,7 @@ class LocomotionEnv(Env):
         )
         terminated = (sensors[layout.base_contact_adr] > 0) | blown_up
         steps = info["steps"] + 1
-        truncated = (steps >= self._episode_steps) & ~terminated
+        truncated = ((steps >= self._episode_steps) | self._at_edge(qpos[0:2])) & ~terminated
         done = terminated | truncated
         reward = jnp.where(blown_up, 0.0, reward)  # a blow-up never reaches the learner
 
@@ -221,6 +231,12 @@ class LocomotionEnv(Env):
         names = [f"reward/{n}" for n in REWARD_TERMS if getattr(self.config.rewards, n) != 0.0]
         names += ["tracking_lin_vel", "tracking_ang_vel", "terrain_level", "blown_up"]
         return {name: jnp.zeros(()) for name in names}
+
+    def _at_edge(self, xy: jax.Array) -> jax.Array:
+        """Whether the base is within EDGE_MARGIN_M of the height field's edge (never on a plane)."""
+        if self._ground_half_extent is None:
+            return jnp.zeros((), bool)
+        return jnp.any(jnp.abs(xy - self._ground_centre) > self._ground_half_extent)
 
     def _level_of(self, row: jax.Array) -> jax.Array:
         """Difficulty level 1..12 of a tile row (0 for evaluation parameters)."""

@@ -151,8 +151,11 @@ STEP_WIDTH_RANGE_M = (0.05, 0.3)
 OBSTACLE_HEIGHT_RANGE_M = (0.05, 0.35)
 EVAL_PERTURBATION_M = (0.05, 0.15)
 EVAL_OBSTACLE_SIZE_M = (0.1, 0.8)
-EVAL_WAVES, EVAL_WAVE_AMPLITUDE_M = 3, 0.35
-WAVE_AMPLITUDE_RANGE_M = (0.05, 0.35)  # not in the paper: wavy is an evaluation-only terrain
+# The paper's Wavy: 3 waves, "amplitude 0.35 m", read as crest to trough (docs/terrain.md): then its
+# steepest slope is 0.39 rad, the training's top slope; read as ±0.35 m it would be 0.69 rad (39°),
+# 0.7 m from trough to crest, steeper than anything trained and taller than Spot stands.
+EVAL_WAVES, EVAL_WAVE_AMPLITUDE_M = 3, 0.175
+WAVE_AMPLITUDE_RANGE_M = (0.025, 0.175)  # not in the paper: wavy is an evaluation-only terrain
 
 
 def level_params(kind: str, level: int) -> TerrainParams:

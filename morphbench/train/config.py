@@ -70,6 +70,23 @@ class PPOConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class WarmupStage:
+    """A first stage on easier ground: the run's first `iterations` train there, the rest on the
+    run's own terrain. Walking is learned on a plane in minutes; on the curriculum map from the
+    start it is learned slowly or not at all (docs/learning.md)."""
+
+    iterations: int = 0
+    """Iterations of the warm-up, counted in the run's `iterations` (0: no warm-up)."""
+    terrain: str = "flat"
+    task_overrides: tuple[tuple[str, Any], ...] = ()
+    """TaskConfig changes during the warm-up, as (dotted name, value) pairs."""
+    scan_spread_m: float = 0.1
+    """At the switch, both networks' first-layer weights from the height scan are set to zero
+    and the scan's observation spread to this [m of ground]: a plane taught those weights nothing,
+    and its statistics would read a 10 cm step as many standard deviations."""
+
+
+@dataclasses.dataclass(frozen=True)
 class TrainConfig:
     """One training run: the recipe, its length, where it trains, and the task's overrides."""
 
@@ -82,6 +99,7 @@ class TrainConfig:
     """TaskConfig changes, as (dotted name, value) pairs."""
     checkpoint_every: int = 10
     """Iterations between checkpoints: a killed run loses at most this much work."""
+    warmup: WarmupStage = WarmupStage()
 
     @property
     def num_timesteps(self) -> int:
@@ -91,6 +109,14 @@ class TrainConfig:
 LEARNING_RATE_SCHEDULES = ("adaptive_kl", "constant")
 ACTION_STD_SOURCES = ("network", "parameter")
 ACTIVATION_NAMES = ("elu", "swish", "relu", "tanh")
+
+CPU_PPO = PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
+                    value_hidden_layers=(128, 128), entropy_cost=0.001, discounting=0.97,
+                    learning_rate_schedule="constant", learning_rate=3e-4, action_std="parameter")
+"""The CPU presets' PPO (`quick`, `terrain`); why each setting differs from Table I is beside `quick`."""
+FLAT_TASK = (("noise.height_m", 0.0),)
+"""The task on flat ground: there the 231 scan points all read the base height, and their
+independent noise made 79% of the observation pure noise, with which the quick budget did not walk."""
 
 PRESETS: dict[str, TrainConfig] = {
     # Table I on the curriculum, for a GPU: 1500 iterations as in legged_gym (≈ 74 M env steps).
@@ -105,15 +131,24 @@ PRESETS: dict[str, TrainConfig] = {
     # about 40% cheaper (one of six final walking benchmarks missed a target).
     "quick": TrainConfig(
         preset="quick",
-        ppo=PPOConfig(num_envs=256, unroll_length=24, policy_hidden_layers=(128, 128),
-                      value_hidden_layers=(128, 128), entropy_cost=0.001, discounting=0.97,
-                      learning_rate_schedule="constant", learning_rate=3e-4, action_std="parameter"),
-        iterations=800,  # ≈ 4.9 M env steps, about 8 minutes on two quiet cores (docs/benchmarks.md)
+        ppo=CPU_PPO,
+        iterations=800,  # ≈ 4.9 M env steps (docs/benchmarks.md: its time on each host)
         terrain="flat",
-        # On flat ground the 231 scan points all read the base height: their independent noise
-        # made 79% of the observation pure noise, and with it the quick budget did not walk.
-        task_overrides=(("noise.height_m", 0.0),),
+        task_overrides=FLAT_TASK,
         checkpoint_every=10,
+    ),
+    # The paper's curriculum map on a 2-core CPU (docs/learning.md, "The terrain preset"): the quick
+    # recipe's 800 flat iterations first, then the map with every paper term, the scan's noise and
+    # the randomisation; half the commands steer to a heading, so robots walk straight far enough
+    # to be promoted. ≈ 30.7 M env steps in all (at most 40 M, the CPU budget).
+    "terrain": TrainConfig(
+        preset="terrain",
+        ppo=CPU_PPO,
+        iterations=5000,
+        terrain="curriculum",
+        task_overrides=(("commands.heading_share", 0.5),),
+        checkpoint_every=10,
+        warmup=WarmupStage(iterations=800, terrain="flat", task_overrides=FLAT_TASK),
     ),
     # Every artefact in about two minutes on a CPU: for tests and CI, learns nothing useful.
     "smoke": TrainConfig(
@@ -193,9 +228,15 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     check_networks(ppo)
     validate.count(config.iterations, "setting iterations", 1)
     validate.count(config.checkpoint_every, "setting checkpoint_every", 1)
-    if config.terrain != "curriculum":
-        check_kind(config.terrain)
+    for terrain in (config.terrain, config.warmup.terrain):
+        if terrain != "curriculum":
+            check_kind(terrain)
     check_task(task_config(config))
+    warmup = config.warmup
+    validate.count(warmup.iterations, "setting warmup.iterations", 0, config.iterations - 1)
+    if warmup.iterations:
+        check_task(apply_overrides(TaskConfig(), dict(warmup.task_overrides)))
+        validate.number(warmup.scan_spread_m, "setting warmup.scan_spread_m", 0.0, 10.0, low_open=True)
     return config
 
 
@@ -217,15 +258,23 @@ def task_config(config: TrainConfig) -> TaskConfig:
     return apply_overrides(TaskConfig(), dict(config.task_overrides))
 
 
+def warmup_task_config(config: TrainConfig) -> TaskConfig:
+    return apply_overrides(TaskConfig(), dict(config.warmup.task_overrides))
+
+
 def recipe(config: TrainConfig) -> dict[str, Any]:
     """Every learning setting that must be identical across morphologies: PPO, run length,
     terrain and the whole resolved task (rewards, noise, randomisation, curriculum), not the body."""
-    return {
+    settings = {
         "ppo": dataclasses.asdict(config.ppo),
         "iterations": config.iterations,
         "terrain": config.terrain,
         "task": dataclasses.asdict(task_config(config)),
     }
+    if config.warmup.iterations:  # absent otherwise, so runs without one keep their hash
+        settings["warmup"] = {**dataclasses.asdict(config.warmup), "task": dataclasses.asdict(
+            warmup_task_config(config))}
+    return settings
 
 
 def recipe_hash(config: TrainConfig) -> str:

@@ -124,6 +124,21 @@ def initial_training_state(network, optimizer, observation_size: int, seed: int,
                          jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), key)
 
 
+def open_scan(state: TrainingState, scan: slice, spread: float) -> TrainingState:
+    """The state for training on terrain after flat ground (`WarmupStage`): both networks'
+    first-layer weights from the scan set to zero, so the policy starts as the flat one, blind;
+    the scan's observation spread set to `spread` (in observation units) and its summed variance
+    to match, so the running statistics go on from there. The scan's mean (the plane's reading)
+    stays, so a plane still reads zero."""
+    params = ppo_losses.PPONetworkParams(policy=_without_inputs(state.params.policy, scan),
+                                         value=_without_inputs(state.params.value, scan))
+    stats = state.normalizer_params
+    count = jnp.float32(stats.count.hi) * jnp.float32(2.0**32) + jnp.float32(stats.count.lo)
+    stats = stats.replace(std=stats.std.at[scan].set(spread),
+                          summed_variance=stats.summed_variance.at[scan].set(spread**2 * count))
+    return state._replace(params=params, normalizer_params=stats)
+
+
 def policy_params(state: TrainingState):
     """What Brax's inference function takes: (normaliser, policy, value)."""
     return (state.normalizer_params, state.params.policy, state.params.value)

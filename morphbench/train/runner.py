@@ -23,7 +23,7 @@ from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
 from morphbench.train.config import TrainConfig, recipe, recipe_hash
 from morphbench.train.policy import read_run_config
-from morphbench.train.ppo import Learner
+from morphbench.train.ppo import Learner, open_scan
 
 LATEST, BEST = "latest.npz", "best.npz"
 FIRST_COLUMNS = ("iteration", "env_steps", "wall_s", "episode_reward", "episode_length", "tracking_lin_vel",
@@ -115,14 +115,16 @@ def _kept_rows(path: Path, through_iteration: int) -> list[dict[str, str]]:
 class MetricsLog:
     """metrics.csv (one row per iteration, flushed at once) and TensorBoard events."""
 
-    def __init__(self, run_dir: Path, keep_through_iteration: int):
-        """Reads (and checks) what a resumed run keeps; `start` writes."""
+    def __init__(self, run_dir: Path, keep_through_iteration: int, best_after_iteration: int = 0):
+        """Reads (and checks) what a resumed run keeps; `start` writes. The best reward is of the
+        rows after `best_after_iteration` (a warm-up's are not the run's)."""
         self.run_dir, self.keep_through_iteration = run_dir, keep_through_iteration
         self.path = run_dir / rundir.METRICS
         self.rows = _kept_rows(self.path, keep_through_iteration)
         self.columns: list[str] | None = list(self.rows[0].keys()) if self.rows else None
         self.wall_s = float(self.rows[-1]["wall_s"]) if self.rows else 0.0
-        rewards = [_number_or_nan(r.get("episode_reward")) for r in self.rows]
+        rewards = [_number_or_nan(r.get("episode_reward")) for r in self.rows
+                   if int(r["iteration"]) > best_after_iteration]
         self.best_reward = max((x for x in rewards if math.isfinite(x)), default=-math.inf)
 
     def start(self) -> None:
@@ -179,8 +181,15 @@ def train(
     if (checkpoints / LATEST).exists() and not resume:
         raise MorphbenchError(f"{str(run_dir)!r} already holds a run; pass --resume to continue it.")
     morphology = body if isinstance(body, Morphology) else Morphology(body)
-    env = make_env(morphology.stroke_m, config.terrain, backend, seed, morphology=morphology,
-                   robots=config.ppo.num_envs, **dict(config.task_overrides))
+    warmup_end = config.warmup.iterations
+
+    def stage_env(warming_up: bool):
+        terrain, overrides = ((config.warmup.terrain, config.warmup.task_overrides) if warming_up
+                              else (config.terrain, config.task_overrides))
+        return make_env(morphology.stroke_m, terrain, backend, seed, morphology=morphology,
+                        robots=config.ppo.num_envs, **dict(overrides))
+
+    env = stage_env(warming_up=warmup_end > 0)
     record = config_record(morphology, config, seed, env.backend, env)
     if init_from is not None:
         warm_state, record["init_from"] = _warm_start(init_from, morphology, record)
@@ -199,7 +208,9 @@ def train(
         # Weights and observation statistics carry over; optimiser, step count and key start afresh.
         state = state._replace(params=warm_state.params, normalizer_params=warm_state.normalizer_params)
     start_iteration = int(state.iteration)
-    log = MetricsLog(run_dir, keep_through_iteration=start_iteration)  # a damaged log is refused here
+    # The best checkpoint is the best of the last stage: a flat warm-up earns more than the map.
+    log = MetricsLog(run_dir, keep_through_iteration=start_iteration,
+                     best_after_iteration=warmup_end)  # a damaged log is refused here
     # Everything is checked: only now is anything written.
     checkpoints.mkdir(parents=True, exist_ok=True)
     write_model(morphology, run_dir / rundir.MODEL)
@@ -215,13 +226,30 @@ def train(
                  f"{start['env_steps']:,} env steps of recipe {start['recipe_hash']})")
     print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
              f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
-             f"env steps")
+             f"env steps" + (f", the first {warmup_end} on {config.warmup.terrain}" if warmup_end else ""))
     print_fn(json.dumps(record["train"], default=str))
+
+    def enter_terrain(state):
+        """The learner on the run's own terrain, and the state with its scan opened (`open_scan`)."""
+        terrain_env = stage_env(warming_up=False)
+        scale = dict(terrain_env.config.observation_scales)["heights"]
+        print_fn(f"iteration {warmup_end}: warm-up on {config.warmup.terrain} done; training on {config.terrain}")
+        return (Learner(wrap_for_training(terrain_env), config.ppo),
+                open_scan(state, terrain_env.observation_slices["heights"], scale * config.warmup.scan_spread_m))
+
+    if warmup_end and start_iteration >= warmup_end:
+        if start_iteration == warmup_end:
+            learner, state = enter_terrain(state)
+        else:
+            learner = Learner(wrap_for_training(stage_env(warming_up=False)), config.ppo)
 
     env_key = jax.random.fold_in(state.key, start_iteration)
     env_state = learner.reset_envs(env_key)
     session_start, session_steps = time.perf_counter(), 0
     for iteration in range(start_iteration + 1, config.iterations + 1):
+        if warmup_end and iteration == warmup_end + 1 and start_iteration < warmup_end:
+            learner, state = enter_terrain(state)
+            env_state = learner.reset_envs(jax.random.fold_in(state.key, warmup_end))
         tick = time.perf_counter()
         state, env_state, summary = learner.iteration(state, env_state)
         summary = {k: float(v) for k, v in jax.device_get(summary).items()}
@@ -234,9 +262,9 @@ def train(
         row = {"iteration": iteration, "env_steps": int(state.env_steps), "wall_s": round(log.wall_s, 3),
                "env_steps_per_s": round(rate, 1), **summary}
         log.append(row)
-        if iteration % config.checkpoint_every == 0 or iteration == config.iterations:
+        if iteration % config.checkpoint_every == 0 or iteration in (config.iterations, warmup_end):
             checkpoint.save(checkpoints / LATEST, state)
-        if np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
+        if iteration > warmup_end and np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
             log.best_reward = row["episode_reward"]
             checkpoint.save(checkpoints / BEST, state)
         mean_rate = session_steps / (time.perf_counter() - session_start)
