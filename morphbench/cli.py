@@ -160,10 +160,19 @@ def _command_evaluate(args: argparse.Namespace) -> None:
     from morphbench.terrain.generators import parse_terrains
 
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    protocol = (validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
+                validate.seed(args.seed), args.checkpoint)
+    if args.levels is not None:
+        from morphbench.evaluate.ladder import evaluate_ladder, parse_levels
+        from morphbench.terrain.generators import TRAINING_KINDS
+
+        levels = parse_levels(args.levels)
+        kinds = TRAINING_KINDS if args.terrains == "all" else parse_terrains(args.terrains)
+        evaluate_ladder(run_dir, kinds, levels, *protocol, action=args.policy_action)
+        return
     terrains = parse_terrains(args.terrains)
     # evaluate() checks the protocol's ranges (Protocol.checked) before it loads the policy.
-    evaluate(run_dir, terrains, validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
-             validate.seed(args.seed), args.checkpoint, action=args.policy_action)
+    evaluate(run_dir, terrains, *protocol, action=args.policy_action)
 
 
 def _command_play(args: argparse.Namespace) -> None:
@@ -357,6 +366,9 @@ def build_parser() -> argparse.ArgumentParser:
                           help=f"seed of commands, headings and terrains (default {protocol.seed})")
     evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=("latest", "best"),
                           help=f"which policy (default {protocol.checkpoint})")
+    evaluate.add_argument("--levels", default=None, metavar="L1,L2",
+                          help="the difficulty ladder instead: the training families (or --terrains among them) "
+                               "at these levels 1-12, e.g. 2,4,6,8,10,12; writes RUN_DIR/eval/ladder.csv")
     _add_policy_action(evaluate)
     evaluate.set_defaults(handler=_command_evaluate)
 

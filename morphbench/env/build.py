@@ -20,11 +20,18 @@ __all__ = ["LocomotionEnv", "PhysicsState", "TaskConfig", "make_env", "make_terr
 
 
 def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
-    """'curriculum' | KIND | 'eval:KIND' → the map, and whether the curriculum drives it."""
+    """'curriculum' | KIND | 'eval:KIND' | 'eval:KIND:LEVEL' → the map, and whether the curriculum
+    drives it. 'eval:KIND:LEVEL' is the evaluation tiling (its grid) at a training level: the
+    difficulty ladder."""
     if terrain == "curriculum":
         return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds), True
     if terrain.startswith("eval:"):
-        return evaluation_map(terrain.removeprefix("eval:"), seed=config.terrain_seed), False
+        kind, _, level = terrain.removeprefix("eval:").partition(":")
+        if level:
+            generators.check_level(int(level))
+            return tiling_map(kind, int(level), seed=config.terrain_seed,
+                              geometry=generators.evaluation_geometry(kind)), False
+        return evaluation_map(kind, seed=config.terrain_seed), False
     generators.check_kind(terrain)
     generators.check_level(config.terrain_level)
     level = None if terrain == "flat" else config.terrain_level  # flat ground has no difficulty

@@ -95,9 +95,11 @@ def yaw_frame_velocities(qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray
 
 
 def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, duration_s: float, seed: int,
-            task: tuple[tuple[str, object], ...]) -> dict:
-    """Run the protocol on one terrain with the run's body and task (`run_task`); per-step arrays [T, runs, ...]."""
-    env, reset, step, base_height = evaluation_env(body, f"eval:{kind}", seed, task)
+            task: tuple[tuple[str, object], ...], level: int | None = None) -> dict:
+    """Run the protocol on one terrain with the run's body and task (`run_task`); per-step arrays
+    [T, runs, ...]. level: the tiling at that training level instead of the evaluation parameters."""
+    terrain = f"eval:{kind}" if level is None else f"eval:{kind}:{level}"
+    env, reset, step, base_height = evaluation_env(body, terrain, seed, task)
     commands = evaluation_commands(seed, runs, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)

@@ -140,11 +140,12 @@ PRESETS: dict[str, TrainConfig] = {
     # The paper's curriculum map on a 2-core CPU (docs/learning.md, "The terrain preset"): the quick
     # recipe's 800 flat iterations first, then the map with every paper term, the scan's noise and
     # the randomisation; half the commands steer to a heading, so robots walk straight far enough
-    # to be promoted. ≈ 30.7 M env steps in all (at most 40 M, the CPU budget).
+    # to be promoted. ≈ 24.6 M env steps in all: both bodies train side by side in about 1.5 h on
+    # two cores (docs/benchmarks.md), under the CPU budget of 40 M steps and 10× the quick preset.
     "terrain": TrainConfig(
         preset="terrain",
         ppo=CPU_PPO,
-        iterations=5000,
+        iterations=4000,
         terrain="curriculum",
         task_overrides=(("commands.heading_share", 0.5),),
         checkpoint_every=10,

@@ -1,0 +1,102 @@
+"""The difficulty ladder: the paper's protocol on each training family at chosen levels.
+
+Table II answers at one difficulty, the hardest; a body's advantage may start, or end, below it.
+The ladder runs the same protocol (the 5 × 5 tiling on the evaluation grid, the centre spawn, the
+commands of the seed, no noise or pushes, the deterministic policy) on each training family at
+each of `levels`, and writes RUN_DIR/eval/ladder.csv: one row per (family, level, run), with the
+commanded speed beside the measured one, so that "crossed" (few falls, most of the commanded
+speed) can be judged without the time series.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from morphbench import rundir
+from morphbench.errors import MorphbenchError
+from morphbench.evaluate.protocol import rollout, run_task, tables
+from morphbench.evaluate.settings import Protocol
+from morphbench.files import write_atomically
+from morphbench.terrain import generators
+from morphbench.train.policy import load_policy, read_run_config
+
+LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
+"""The levels a terrain study climbs by default: every other one, up to the paper's evaluation."""
+LADDER_COLUMNS = ["terrain", "level", "difficulty", "run", "seed", "stroke_m", "cot", "mean_speed_mps",
+                  "commanded_speed_mps", "distance_m", "fell", "duration_s"]
+"""ladder.csv's columns; `difficulty` is the family's own measure at that level (`difficulty`)."""
+
+
+def difficulty(kind: str, level: int) -> float:
+    """The number a reader knows a level by: slope [rad], step height [m] or obstacle height [m]."""
+    params = generators.level_params(kind, level)
+    for name in ("slope_rad", "step_height_m", "max_height_m"):
+        if hasattr(params, name):
+            return float(getattr(params, name))
+    raise MorphbenchError(f"{kind!r} has no difficulty ladder.")
+
+
+DIFFICULTY_LABELS = {"smooth_slope": "slope [rad]", "rough_slope": "slope [rad]", "stairs_up": "step height [m]",
+                     "stairs_down": "step height [m]", "random_obstacles": "obstacle height [m]"}
+
+
+def parse_levels(text: str) -> tuple[int, ...]:
+    """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
+    items = [item.strip() for item in text.split(",")]
+    if not text.strip() or any(not item for item in items):
+        raise MorphbenchError(f"--levels takes a comma list of levels 1 to 12 without empty items, got {text!r}.")
+    try:
+        levels = [int(item) for item in items]
+    except ValueError:
+        raise MorphbenchError(f"--levels takes whole levels 1 to 12, got {text!r}.") from None
+    for level in levels:
+        generators.check_level(level)
+    if len(set(levels)) != len(levels):
+        raise MorphbenchError(f"--levels names a level twice: {text!r}.")
+    return tuple(sorted(levels))
+
+
+def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRAINING_KINDS,
+                    levels: tuple[int, ...] = LADDER_LEVELS, runs: int = Protocol.runs,
+                    duration_s: float = Protocol.duration_s, seed: int = Protocol.seed,
+                    which: str = Protocol.checkpoint, action: str = Protocol.action,
+                    print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
+    """Run the ladder; writes RUN_DIR/eval/ladder.csv and eval/ladder.json (what was run)."""
+    run_dir = Path(run_dir)
+    unknown = [kind for kind in kinds if kind not in generators.TRAINING_KINDS]
+    if unknown or not kinds:
+        raise MorphbenchError(f"The ladder climbs the training families ({', '.join(generators.TRAINING_KINDS)}), "
+                              f"not {', '.join(unknown) or 'nothing'}.")
+    record = read_run_config(run_dir)
+    checked = Protocol(",".join(kinds), runs, duration_s, seed, which, action).checked()
+    policy = load_policy(run_dir, which, action)
+    morphology, task = rundir.morphology(record), run_task(record)
+    frames = []
+    for number, (kind, level) in enumerate([(k, lv) for k in kinds for lv in levels], 1):
+        data = rollout(policy, morphology, kind, checked.runs, checked.duration_s, checked.seed, task, level)
+        rows, _ = tables(data, kind, checked.seed, morphology.stroke_m)
+        frame = pd.DataFrame(rows)
+        frame["level"], frame["difficulty"] = level, difficulty(kind, level)
+        commanded = np.linalg.norm(data["command"][..., :2], axis=-1)  # [T, runs]
+        frame["commanded_speed_mps"] = [float(commanded[:int(round(d / data["dt"])), r].mean())
+                                        for r, d in enumerate(frame["duration_s"])]
+        frames.append(frame[LADDER_COLUMNS])
+        ratio = frame["mean_speed_mps"].sum() / frame["commanded_speed_mps"].sum()
+        print_fn(f"[{number}/{len(kinds) * len(levels)}] {kind:<17} level {level:>2} ({difficulty(kind, level):.3f})  "
+                 f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}")
+    out = run_dir / rundir.EVAL
+    out.mkdir(exist_ok=True)
+    ladder = pd.concat(frames, ignore_index=True)
+    write_atomically(out / rundir.LADDER, lambda tmp: ladder.to_csv(tmp, index=False))
+    write_atomically(out / rundir.LADDER_PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
+        {"terrains": list(kinds), "levels": list(levels), "runs": checked.runs, "duration_s": checked.duration_s,
+         "seed": checked.seed, "checkpoint": which, "action": action}, indent=2)))
+    print_fn(f"wrote {out / rundir.LADDER}")
+    return out / rundir.LADDER
+
