@@ -24,6 +24,10 @@ TABLE_COLUMNS = ["terrain", "stroke_m", *STAT_COLUMNS]
 """cot_table's columns when comparing strokes; along another axis its name replaces stroke_m."""
 PAIRED_COLUMNS = ["terrain", "stroke_m", "baseline_stroke_m", "diff_mean", "ci_low", "ci_high", "n_pairs", "p_value"]
 PAIR_KEYS = ["terrain", "seed", "eval_seed", "run"]
+PAPER_TABLE2 = {"stairs_up": (5.06, 1.84), "stairs_down": (3.33, 1.60), "smooth_slope": (0.86, 1.04),
+                "rough_slope": (2.74, 1.90), "random_obstacles": (2.88, 1.59), "wavy": (1.17, 1.40),
+                "flat": (0.52, 0.72)}
+"""The paper's Table II: CoT without and with the 0.15 m prismatic joint, per terrain."""
 
 
 def cot_table(cot: pd.DataFrame, confidence: float = CONFIDENCE, by: str = "stroke_m") -> pd.DataFrame:

@@ -3,6 +3,8 @@
     DIR/report/index.html            the page: what ran (config, training budget), what is missing, all results
     DIR/report/<artefact>.png|.pdf   each figure
     DIR/report/table2_cot.csv|.md|.tex, paired_cot.csv, tracking_errors.csv, runs.csv
+    DIR/report/ladder_cot.png|.pdf, ladder_summary.csv, ladder_paired.csv, table2_crossed.csv|.md
+                                     the difficulty ladder, where runs climbed it
 
 Each artefact has one function here; `paper_figures/<artefact>.py DIR` calls the same one, so the
 report and the paper's figures can never disagree.
@@ -164,6 +166,32 @@ def _tracking_errors(results: SweepResults, out: Path) -> list[Path]:
     return [path]
 
 
+def _ladder(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis.ladder import ladder_summary, paired_ladder, plot_ladder
+
+    by = _by(results)
+    ladder = _need(results.ladder, "a difficulty ladder (`morphbench evaluate RUN --levels ...`)")
+    summary, paired = ladder_summary(ladder, by), paired_ladder(ladder, by)
+    paths = [out / "ladder_summary.csv", out / "ladder_paired.csv"]
+    write_atomically(paths[0], lambda tmp: summary.to_csv(tmp, index=False))
+    write_atomically(paths[1], lambda tmp: paired.to_csv(tmp, index=False))
+    return [*paths, *save_figure(plot_ladder(summary, paired, by), out / "ladder_cot")]
+
+
+def _table2_crossed(results: SweepResults, out: Path) -> list[Path]:
+    from morphbench.analysis.ladder import crossed_level_markdown, crossed_level_table, highest_crossed, ladder_summary
+
+    by = _by(results)
+    ladder = _need(results.ladder, "a difficulty ladder (`morphbench evaluate RUN --levels ...`)")
+    summary = ladder_summary(ladder, by)
+    table, highest = crossed_level_table(ladder, summary, by), highest_crossed(summary, by)
+    paths = [out / "table2_crossed.csv", out / "table2_crossed.md", out / "ladder_highest.csv"]
+    write_atomically(paths[0], lambda tmp: table.to_csv(tmp, index=False))
+    write_text_atomically(paths[1], crossed_level_markdown(table, highest, by))
+    write_atomically(paths[2], lambda tmp: highest.to_csv(tmp, index=False))
+    return paths
+
+
 def _by(results: SweepResults) -> str:
     """The body parameter the sweep compares along (its results' column): the stroke, or the one other it varies."""
     return results.spec.axis.field
@@ -183,6 +211,8 @@ ARTEFACTS: dict[str, Artefact] = {
     "codesign_cot_vs_stroke": Artefact("Cost of Transport against the prismatic stroke (or the body parameter swept)",
                                        _codesign),
     "tracking_errors": Artefact("RMS tracking errors during evaluation", _tracking_errors),
+    "ladder_cot": Artefact("CoT and falls against terrain difficulty (the difficulty ladder)", _ladder),
+    "table2_crossed": Artefact("Table II at the highest level every body crosses", _table2_crossed),
 }
 
 
@@ -301,8 +331,8 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append(_fall_check(results.cot, by))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
     if not results.cot.empty:
-        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(wide_table(cot_table(results.cot, by=by), by),
-                                                                          index=True)
+        parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(_beside_paper(
+                         wide_table(cot_table(results.cot, by=by), by), by), index=True)
                      + "<p>Mean ± half-width of the 95% Student-t interval over every training seed and evaluation "
                        "run that stood; fallen runs are counted, not averaged. Files: "
                        '<a href="table2_cot.csv">CSV</a>, <a href="table2_cot.md">Markdown</a>, '
@@ -321,6 +351,8 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
                 f"seed, commands and run; negative favours the other {axis.words}.")
         parts.append(f"<h2>Paired differences against {html.escape(heading)}</h2>"
                      + _table_html(pd.read_csv(paired_path)) + f"<p>{html.escape(text)}</p>")
+    if "table2_crossed" in made:
+        parts.append(_ladder_section(results.directory / REPORT_DIR))
     if "tracking_errors" in made:
         parts.append("<h2>Tracking errors (RMS)</h2>" + _table_html(pd.read_csv(made["tracking_errors"][0])))
     for name, paths in made.items():
@@ -341,6 +373,36 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
              ".warn{background:#fff3cd;border:1px solid #e0c060;padding:.6em;margin:1em 0}pre{background:#f6f6f6;padding:.6em}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
+
+
+def _beside_paper(wide: pd.DataFrame, by: str) -> pd.DataFrame:
+    """Table II's cells with the paper's two columns after them, when the sweep compares strokes."""
+    from morphbench.analysis.cot import PAPER_TABLE2
+    from morphbench.analysis.style import TERRAIN_LABELS
+
+    if by != "stroke_m":
+        return wide
+    kinds = {label: kind for kind, label in TERRAIN_LABELS.items()}
+    paper = [PAPER_TABLE2.get(kinds.get(label, ""), ("—", "—")) for label in wide.index]
+    return wide.assign(**{"paper: w/o prismatic": [f"{p[0]}" for p in paper],
+                          "paper: 0.15 m stroke": [f"{p[1]}" for p in paper]})
+
+
+def _ladder_section(out: Path) -> str:
+    """Where each body stops on each family, and Table II at the highest level both cross."""
+    highest = pd.read_csv(out / "ladder_highest.csv")
+    lines = (out / "table2_crossed.md").read_text().splitlines()
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in lines if line.startswith("|")]
+    note = " ".join(line for line in lines if line and not line.startswith("|"))
+    crossed = pd.DataFrame(rows[2:], columns=rows[0])
+    return ("<h2>The difficulty ladder: where each body stops</h2>" + _table_html(highest)
+            + "<p>The highest ladder level each body crosses (at most 20% of its runs fallen and at least 60% of the "
+              "commanded speed), and the highest every body crosses; empty where none does. Levels 1-12 run from "
+              "0.05 to the paper's evaluation difficulty (0.4 rad, 0.35 m).</p>"
+            + "<h2>Table II at the highest level every body crosses</h2>" + _table_html(crossed)
+            + f"<p>{html.escape(note)} Files: <a href='table2_crossed.csv'>CSV</a>, "
+              "<a href='table2_crossed.md'>Markdown</a>, <a href='ladder_summary.csv'>every level</a>, "
+              "<a href='ladder_paired.csv'>paired differences per level</a>.</p>")
 
 
 def _bodies(spec) -> str:

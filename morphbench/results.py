@@ -11,6 +11,9 @@
               fell, duration_s, policy_action (the deterministic policy's action: mean or mode)
     tracking  one row per (run, terrain, evaluation run, step): run_name, stroke_m, seed, eval_seed
               + tracking.parquet's columns (t, cmd_vx, vx, ..., base_height, desired_height)
+    ladder    one row per (run, family, level, evaluation run) of the difficulty ladder: run_name,
+              stroke_m, seed, eval_seed, terrain, level, difficulty, run, cot, mean_speed_mps,
+              commanded_speed_mps, distance_m, fell, duration_s (empty when no run climbed it)
 
 Runs that have not finished still contribute what they have (their training curve so far); the
 `missing` list says, in words, what the tables lack.
@@ -46,6 +49,7 @@ class SweepResults:
     cot: pd.DataFrame
     tracking: pd.DataFrame
     missing: tuple[str, ...]
+    ladder: pd.DataFrame = dataclasses.field(default_factory=pd.DataFrame)
 
 
 def load_sweep(directory: str | Path) -> SweepResults:
@@ -54,7 +58,7 @@ def load_sweep(directory: str | Path) -> SweepResults:
         raise MorphbenchError(f"{str(directory)!r} is not a sweep directory (no {SWEEP_FILE}).")
     spec = sweep_spec.load(directory / SWEEP_FILE)
     iterations = spec.train_config().iterations
-    run_rows, metrics, cot, tracking, missing = [], [], [], [], []
+    run_rows, metrics, cot, tracking, ladder, missing = [], [], [], [], [], []
     for run in runs_of(spec, directory):
         status = run_status(run, iterations)
         config_path = rundir.config_path(run.directory)
@@ -81,6 +85,10 @@ def load_sweep(directory: str | Path) -> SweepResults:
             cot.append(rows)
             tracking.append(_read_table(eval_dir / rundir.TRACKING, pd.read_parquet).assign(
                 **keys, eval_seed=protocol.get("seed")))
+            if (eval_dir / rundir.LADDER).exists():
+                ladder_protocol = _read_json(eval_dir / rundir.LADDER_PROTOCOL)
+                ladder.append(_read_ladder(eval_dir / rundir.LADDER, ladder_protocol).rename(
+                    columns={"seed": "eval_seed"}).assign(**keys))
         else:
             detail = f": {status['error']}" if status["error"] else ""
             missing.append(f"{run.name} is {status['state']} ({status['iterations_done']}/{iterations} iterations)"
@@ -95,6 +103,7 @@ def load_sweep(directory: str | Path) -> SweepResults:
         cot=pd.concat(cot, ignore_index=True) if cot else pd.DataFrame(),
         tracking=pd.concat(tracking, ignore_index=True) if tracking else pd.DataFrame(),
         missing=tuple(missing),
+        ladder=pd.concat(ladder, ignore_index=True) if ladder else pd.DataFrame(),
     )
 
 
@@ -157,6 +166,22 @@ def _read_cot(path: Path, protocol: dict) -> pd.DataFrame:
     if len(frame) != expected or frame.duplicated(["terrain", "run"]).any():
         raise _damaged(path, f"{len(frame)} rows, the protocol's {len(protocol['terrains'])} terrains × "
                              f"{protocol['runs']} runs make {expected}")
+    return frame
+
+
+def _read_ladder(path: Path, protocol: dict) -> pd.DataFrame:
+    """ladder.csv, checked against ladder.json: one row per (family, level, run) it names."""
+    frame = _numeric(_read_table(path, pd.read_csv),
+                     [c for c in rundir.LADDER_COLUMNS if c not in ("terrain", "fell")], path)
+    if "terrain" not in frame.columns or "fell" not in frame.columns or not frame["fell"].isin([True, False]).all():
+        raise _damaged(path, "no terrain column, or 'fell' is not true/false")
+    frame["fell"] = frame["fell"].astype(bool)
+    try:
+        expected = len(protocol["terrains"]) * len(protocol["levels"]) * int(protocol["runs"])
+    except (KeyError, TypeError, ValueError):
+        raise _damaged(path.parent / rundir.LADDER_PROTOCOL, "no terrains, levels or runs") from None
+    if len(frame) != expected or frame.duplicated(["terrain", "level", "run"]).any():
+        raise _damaged(path, f"{len(frame)} rows where its {rundir.LADDER_PROTOCOL} makes {expected}")
     return frame
 
 

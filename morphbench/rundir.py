@@ -31,6 +31,10 @@ COT, TRACKING, PROTOCOL = "cot.csv", "tracking.parquet", "protocol.json"
 """The evaluation's files, in RUN_DIR/eval/."""
 LADDER, LADDER_PROTOCOL = "ladder.csv", "ladder.json"
 """The difficulty ladder's results and what was run (`morphbench.evaluate.ladder`), in RUN_DIR/eval/."""
+LADDER_COLUMNS = ["terrain", "level", "difficulty", "run", "seed", "stroke_m", "cot", "mean_speed_mps",
+                  "commanded_speed_mps", "distance_m", "fell", "duration_s"]
+"""ladder.csv's columns; `difficulty` is the family's own measure at that level (slope [rad], step or
+obstacle height [m])."""
 COT_COLUMNS = ["terrain", "run", "seed", "stroke_m", "cot", "mean_speed_mps", "distance_m", "fell", "duration_s",
                "knee_over_limit_share", "knee_peak_over_limit"]
 LATER_COT_COLUMNS = ("knee_over_limit_share", "knee_peak_over_limit")

@@ -168,8 +168,40 @@ def write_synthetic_sweep(out, recipe_hashes=("abc", "abc"), done=(True, True), 
         if actions[run_index] is not None:
             protocol["action"] = actions[run_index]
         (eval_dir / "protocol.json").write_text(json.dumps(protocol))
+        ladder = synthetic_ladder()
+        ladder = ladder[(ladder["stroke_m"] == run.stroke_m) & (ladder["seed"] == run.seed)]
+        ladder.drop(columns=["seed"]).rename(columns={"eval_seed": "seed"}).to_csv(eval_dir / "ladder.csv", index=False)
+        (eval_dir / "ladder.json").write_text(json.dumps(
+            {"terrains": ["stairs_up", "smooth_slope"], "levels": [2, 12], "runs": 3, "seed": 0}))
         (run.directory / "DONE").write_text(json.dumps({"state": "done", "wall_s": 3.0}))
     return spec
+
+
+# The ladder's synthetic numbers, per (seed, run) in the order (0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2).
+LADDER_PLAIN = {("stairs_up", 2): [2.0, 2.2, 1.8, 2.1, 1.9, 2.0], ("stairs_up", 12): [4.0, 4.4, 3.6, 4.2, 3.8, 4.0],
+                ("smooth_slope", 2): [1.0, 1.1, 0.9, 1.0, 1.05, 0.95], ("smooth_slope", 12): [9.0, 9.0, 1.5] * 2}
+LADDER_DIFF = {("stairs_up", 2): [-0.5, -0.6, -0.4, -0.5, -0.55, -0.45],
+               ("stairs_up", 12): [-2.0, -2.2, -1.8, -2.1, -1.9, -2.0],
+               ("smooth_slope", 2): [0.2, 0.25, 0.15, 0.2, 0.2, 0.2], ("smooth_slope", 12): [-7.8, -7.8, -0.3] * 2}
+
+
+def synthetic_ladder() -> pd.DataFrame:
+    """Two families at levels 2 and 12, both bodies, seeds 0 and 1, 3 runs. StairsUp: both cross
+    both levels, the 0.15 m body cheaper at each. SmoothSlope: both cross level 2 (the 0.15 m body
+    dearer); at level 12 plain Spot falls in 4 of 6 runs and the 0.15 m body keeps a third of the
+    commanded speed, so neither crosses it."""
+    rows = []
+    for (terrain, level), plain in LADDER_PLAIN.items():
+        height = {2: 0.05 + 0.3 / 11, 12: 0.35} if terrain == "stairs_up" else {2: 0.05 + 0.35 / 11, 12: 0.4}
+        for i, (seed, run) in enumerate([(s, r) for s in (0, 1) for r in range(3)]):
+            common = {"terrain": terrain, "level": level, "difficulty": height[level], "seed": seed, "eval_seed": 0,
+                      "run": run, "distance_m": 10.0, "duration_s": 20.0}
+            slow = terrain == "smooth_slope" and level == 12
+            rows.append({**common, "stroke_m": 0.0, "cot": plain[i], "fell": slow and run < 2,
+                         "mean_speed_mps": 0.5, "commanded_speed_mps": 0.5})
+            rows.append({**common, "stroke_m": 0.15, "cot": plain[i] + LADDER_DIFF[terrain, level][i], "fell": False,
+                         "mean_speed_mps": 0.15 if slow else 0.5, "commanded_speed_mps": 0.45 if slow else 0.5})
+    return pd.DataFrame(rows)
 
 
 @pytest.fixture(scope="module")
@@ -252,7 +284,7 @@ def test_every_paper_figure_script_writes_its_artefact(synthetic_report):
         result = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, result.stderr[-2000:]
         made = sorted(p.suffix for p in (out / "report").glob(f"{script.stem}.*"))
-        assert made in ([".pdf", ".png"], [".csv", ".md", ".tex"]), (script.stem, made)
+        assert made in ([".pdf", ".png"], [".csv", ".md"], [".csv", ".md", ".tex"]), (script.stem, made)
     usage = subprocess.run([sys.executable, str(scripts[0])], capture_output=True, text=True)
     assert usage.returncode == 2 and "usage: python paper_figures/" in usage.stderr
 
@@ -354,3 +386,93 @@ def test_report_warns_when_bodies_were_evaluated_with_different_policy_actions(t
     write_report(tmp_path / "sweep", print_fn=lambda _: None)
     page = (tmp_path / "sweep" / "report" / "index.html").read_text()
     assert "different policy actions" in page and "acted by its mean and its mode" in page
+
+
+# --- the difficulty ladder ----------------------------------------------------------------------------
+
+def test_ladder_summary_judges_crossing_by_falls_and_speed():
+    from morphbench.analysis.ladder import ladder_summary
+
+    summary = ladder_summary(synthetic_ladder()).set_index(["terrain", "level", "stroke_m"])
+    assert list(summary.index.get_level_values("terrain").unique()) == ["stairs_up", "smooth_slope"]
+    stairs = summary.loc["stairs_up", 12, 0.15]
+    assert (stairs["cot_mean"], stairs["ci_low"], stairs["ci_high"]) == pytest.approx(
+        hand_ci([2.0, 2.2, 1.8, 2.1, 1.9, 2.0]))
+    assert stairs["crossed"] and stairs["speed_ratio"] == pytest.approx(1.0) and stairs["difficulty"] == 0.35
+    fallen = summary.loc["smooth_slope", 12, 0.0]
+    assert (fallen["fell"], fallen["runs"], fallen["n"]) == (4, 6, 2) and fallen["fall_share"] == pytest.approx(4 / 6)
+    assert fallen["cot_mean"] == pytest.approx(1.5) and not fallen["crossed"]  # the fallen runs are not averaged
+    slow = summary.loc["smooth_slope", 12, 0.15]
+    assert slow["fell"] == 0 and slow["speed_ratio"] == pytest.approx(1 / 3) and not slow["crossed"]
+    assert summary.loc["smooth_slope", 2, 0.15]["crossed"] and summary.loc["smooth_slope", 2, 0.0]["crossed"]
+
+
+def test_paired_ladder_and_where_the_prismatic_joint_pays():
+    from morphbench.analysis.ladder import highest_crossed, ladder_summary, paired_ladder, pays_from
+
+    ladder = synthetic_ladder()
+    summary, paired = ladder_summary(ladder), paired_ladder(ladder)
+    row = paired[(paired["terrain"] == "stairs_up") & (paired["level"] == 2)].iloc[0]
+    assert (row["diff_mean"], row["ci_low"], row["ci_high"]) == pytest.approx(
+        hand_ci([-0.5, -0.6, -0.4, -0.5, -0.55, -0.45]))
+    assert row["n_pairs"] == 6 and row["stroke_m"] == 0.15
+    slope = paired[(paired["terrain"] == "smooth_slope") & (paired["level"] == 12)].iloc[0]
+    assert slope["n_pairs"] == 2 and slope["diff_mean"] == pytest.approx(-0.3)  # pairs where both stood
+    starts = pays_from(summary, paired).set_index("terrain")["pays_from_level"]
+    assert starts["stairs_up"] == 2  # cheaper at every level both cross, from the lowest
+    assert math.isnan(starts["smooth_slope"])  # dearer at level 2; level 12 is not crossed by both
+    highest = highest_crossed(summary).set_index("terrain")
+    assert list(highest.columns) == ["highest_w/o prismatic", "highest_0.15 m stroke", "highest_all_bodies",
+                                     "difficulty"]
+    assert highest.loc["stairs_up"].tolist() == [12, 12, 12, 0.35]
+    assert highest.loc["smooth_slope"].tolist() == pytest.approx([2, 2, 2, 0.05 + 0.35 / 11])
+
+
+def test_a_level_only_the_other_body_crosses_ends_the_paying_run():
+    """Counting down from the top: a level both cross where the body is not cheaper stops the run."""
+    from morphbench.analysis.ladder import ladder_summary, paired_ladder, pays_from
+
+    ladder = synthetic_ladder()
+    dearer = (ladder["terrain"] == "stairs_up") & (ladder["level"] == 2) & (ladder["stroke_m"] == 0.15)
+    ladder.loc[dearer, "cot"] += 1.0  # now 0.5 dearer at level 2, still 2 cheaper at 12
+    starts = pays_from(ladder_summary(ladder), paired_ladder(ladder)).set_index("terrain")["pays_from_level"]
+    assert starts["stairs_up"] == 12
+
+
+def test_table_ii_at_the_highest_level_every_body_crosses(synthetic_report):
+    out, _ = synthetic_report
+    report = out / "report"
+    crossed = pd.read_csv(report / "table2_crossed.csv")
+    assert set(zip(crossed["terrain"], crossed["level"])) == {("stairs_up", 12), ("smooth_slope", 2)}
+    plain = crossed[(crossed["terrain"] == "stairs_up") & (crossed["stroke_m"] == 0.0)].iloc[0]
+    assert (plain["cot_mean"], plain["ci_low"], plain["ci_high"]) == pytest.approx(
+        hand_ci([4.0, 4.4, 3.6, 4.2, 3.8, 4.0]))
+    _, low, high = hand_ci([4.0, 4.4, 3.6, 4.2, 3.8, 4.0])
+    _, low15, high15 = hand_ci([2.0, 2.2, 1.8, 2.1, 1.9, 2.0])
+    markdown = (report / "table2_crossed.md").read_text()
+    assert (f"| StairsUp | 12 (0.35 m) | 4.00 ± {(high - low) / 2:.2f} | 2.00 ± {(high15 - low15) / 2:.2f} | "
+            "5.06 | 1.84 |") in markdown
+    assert "| SmoothSlope | 2 (0.0818 rad) |" in markdown
+    page = (report / "index.html").read_text()
+    assert '<img src="ladder_cot.png"' in page and (report / "ladder_cot.pdf").exists()
+    assert "where each body stops" in page and "highest level every body crosses" in page
+    assert "paper: w/o prismatic" in page and "5.06" in page  # Table II's paper columns
+    summary = pd.read_csv(report / "ladder_summary.csv")
+    assert len(summary) == 2 * 2 * 2 and summary["crossed"].sum() == 6
+
+
+def test_the_ladder_figure_draws_uncrossed_levels_hollow():
+    from morphbench.analysis.ladder import ladder_summary, paired_ladder, plot_ladder
+
+    ladder = synthetic_ladder()
+    figure = plot_ladder(ladder_summary(ladder), paired_ladder(ladder))
+    slope = figure.axes[1]
+    assert slope.get_title() == "SmoothSlope"
+    from matplotlib.collections import PathCollection
+
+    points = [c for c in slope.collections if isinstance(c, PathCollection) and len(c.get_offsets())]
+    hollow = [c for c in points if np.allclose(c.get_facecolors()[:, :3], 1.0)]
+    assert sum(len(c.get_offsets()) for c in hollow) == 2  # level 12, both bodies
+    stairs = figure.axes[0]
+    assert any(t.get_text() == "pays from here" for t in stairs.texts)
+    assert not any(t.get_text() == "pays from here" for t in slope.texts)

@@ -134,6 +134,55 @@ def test_unknown_terrains_and_runs_without_a_policy_are_clear_errors(smoke_run, 
     assert "no trained policy" in capsys.readouterr().err
 
 
+@pytest.fixture(scope="module")
+def laddered(smoke_run):
+    """The difficulty ladder from the CLI: two families at levels 2 and 12, 2 runs of 2 s."""
+    import json
+
+    assert main(["evaluate", str(smoke_run), "--levels", "12,2", "--terrains", "stairs_up,smooth_slope",
+                 "--runs", "2", "--duration", "2", "--seed", "1"]) == 0
+    return (pd.read_csv(smoke_run / "eval" / "ladder.csv"),
+            json.loads((smoke_run / "eval" / "ladder.json").read_text()))
+
+
+def test_the_ladder_runs_each_family_at_each_level_with_the_same_commands(laddered, smoke_run):
+    from morphbench import rundir
+
+    ladder, protocol = laddered
+    assert list(ladder.columns) == rundir.LADDER_COLUMNS and len(ladder) == 2 * 2 * 2
+    assert protocol == {"terrains": ["stairs_up", "smooth_slope"], "levels": [2, 12], "runs": 2, "duration_s": 2.0,
+                        "seed": 1, "checkpoint": "latest", "action": "mean"}
+    difficulty = ladder.groupby(["terrain", "level"])["difficulty"].first()
+    assert difficulty["stairs_up", 2] == pytest.approx(0.05 + 0.30 / 11)  # the step height at level 2
+    assert difficulty["stairs_up", 12] == pytest.approx(0.35) and difficulty["smooth_slope", 12] == pytest.approx(0.4)
+    assert difficulty["smooth_slope", 2] == pytest.approx(0.05 + 0.35 / 11)
+    assert (ladder["stroke_m"] == 0.15).all() and (ladder["seed"] == 1).all()
+    assert (ladder["commanded_speed_mps"] >= MIN_COMMAND_SPEED_MPS * 0.99).all()
+    # The commands depend on the seed and run only: wherever a run lasted, it was asked the same.
+    whole = ladder[ladder["duration_s"] == 2.0]
+    assert (whole.groupby("run")["commanded_speed_mps"].nunique() == 1).all()
+    # The cot.csv of the protocol is not touched by the ladder.
+    assert not (smoke_run / "eval" / "cot.csv").exists() or "level" not in pd.read_csv(smoke_run / "eval" / "cot.csv")
+
+
+def test_ladder_levels_are_real_terrains_and_bad_levels_are_refused(smoke_run, capsys):
+    from morphbench.env.build import make_terrain
+    from morphbench.env.task import TaskConfig
+    from morphbench.evaluate.ladder import LADDER_LEVELS, ladder_levels
+
+    low, _ = make_terrain("eval:stairs_up:2", TaskConfig())
+    high, _ = make_terrain("eval:stairs_up:12", TaskConfig())
+    assert np.ptp(high.heightfield.heights_m) > 3 * np.ptp(low.heightfield.heights_m)
+    assert ladder_levels("auto", "curriculum") == LADDER_LEVELS and ladder_levels("auto", "flat") == ()
+    assert ladder_levels("none", "curriculum") == () and ladder_levels("4, 2", "flat") == (2, 4)
+    for bad, words in (("0", "level"), ("13", "level"), ("2,2", "twice"), ("", "comma list"), ("2,,4", "comma list"),
+                       ("a", "whole levels")):
+        assert main(["evaluate", str(smoke_run), "--levels", bad]) == 2, bad
+        assert words in capsys.readouterr().err, bad
+    assert main(["evaluate", str(smoke_run), "--levels", "2", "--terrains", "flat"]) == 2
+    assert "training families" in capsys.readouterr().err
+
+
 def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
     """A run trained with changed task settings is evaluated on its own task, with only the
     protocol's changes (no noise, randomisation, pushes or resampled commands) on top."""

@@ -130,6 +130,23 @@ def test_a_failing_run_is_recorded_while_the_others_finish(killed_and_resumed, t
     assert set(table["stroke_m"]) == {0.15}
 
 
+def test_a_done_run_that_lost_an_evaluation_file_is_repaired_without_training(killed_and_resumed, tmp_path):
+    source, _, _ = killed_and_resumed
+    out = tmp_path / "repair"
+    shutil.copytree(source, out, ignore=shutil.ignore_patterns("report"))
+    run = out / "runs" / "0-s0"
+    before = {name: (run / name).read_bytes() for name in ("metrics.csv", "checkpoints/latest.npz", "eval/cot.csv")}
+    (run / "eval" / "cot.csv").unlink()
+    result = morphbench("sweep", "--out", str(out))
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "repairing 0-s0: eval/cot.csv missing" in result.stdout and "skipping 0.15-s0: done" in result.stdout
+    log = (run / "log.txt").read_text()
+    assert "trained: all" in log and "repairing: eval/cot.csv missing, evaluating again" in log
+    # Not retrained; evaluated again to the same numbers (the protocol is deterministic).
+    assert {name: (run / name).read_bytes() for name in before} == before
+    assert morphbench("sweep", "--out", str(out)).stdout.count("skipping") == 2
+
+
 def test_a_different_sweep_into_the_same_directory_is_refused(killed_and_resumed):
     out, _, _ = killed_and_resumed
     result = morphbench("sweep", "--strokes", "0,0.1", "--preset", "smoke", "--out", str(out))

@@ -28,22 +28,16 @@ from morphbench.train.policy import load_policy, read_run_config
 
 LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
 """The levels a terrain study climbs by default: every other one, up to the paper's evaluation."""
-LADDER_COLUMNS = ["terrain", "level", "difficulty", "run", "seed", "stroke_m", "cot", "mean_speed_mps",
-                  "commanded_speed_mps", "distance_m", "fell", "duration_s"]
-"""ladder.csv's columns; `difficulty` is the family's own measure at that level (`difficulty`)."""
 
 
 def difficulty(kind: str, level: int) -> float:
-    """The number a reader knows a level by: slope [rad], step height [m] or obstacle height [m]."""
+    """The number a reader knows a level by: slope [rad], step height [m] or obstacle height [m]
+    (labelled in `morphbench.analysis.ladder.DIFFICULTY_LABELS`)."""
     params = generators.level_params(kind, level)
     for name in ("slope_rad", "step_height_m", "max_height_m"):
         if hasattr(params, name):
             return float(getattr(params, name))
     raise MorphbenchError(f"{kind!r} has no difficulty ladder.")
-
-
-DIFFICULTY_LABELS = {"smooth_slope": "slope [rad]", "rough_slope": "slope [rad]", "stairs_up": "step height [m]",
-                     "stairs_down": "step height [m]", "random_obstacles": "obstacle height [m]"}
 
 
 def parse_levels(text: str) -> tuple[int, ...]:
@@ -60,6 +54,18 @@ def parse_levels(text: str) -> tuple[int, ...]:
     if len(set(levels)) != len(levels):
         raise MorphbenchError(f"--levels names a level twice: {text!r}.")
     return tuple(sorted(levels))
+
+
+def ladder_levels(levels: str, training_terrain: str) -> tuple[int, ...]:
+    """A protocol's `levels` for a run trained on `training_terrain`: 'auto' is LADDER_LEVELS for
+    the curriculum map and nothing otherwise (a flat-ground policy has no business on level 12)."""
+    if levels == "auto":
+        return LADDER_LEVELS if training_terrain == "curriculum" else ()
+    if levels == "none":
+        return ()
+    if not isinstance(levels, str):
+        raise MorphbenchError(f"The ladder's levels must be 'auto', 'none' or a comma list, got {levels!r}.")
+    return parse_levels(levels)
 
 
 def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRAINING_KINDS,
@@ -86,7 +92,7 @@ def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRA
         commanded = np.linalg.norm(data["command"][..., :2], axis=-1)  # [T, runs]
         frame["commanded_speed_mps"] = [float(commanded[:int(round(d / data["dt"])), r].mean())
                                         for r, d in enumerate(frame["duration_s"])]
-        frames.append(frame[LADDER_COLUMNS])
+        frames.append(frame[rundir.LADDER_COLUMNS])
         ratio = frame["mean_speed_mps"].sum() / frame["commanded_speed_mps"].sum()
         print_fn(f"[{number}/{len(kinds) * len(levels)}] {kind:<17} level {level:>2} ({difficulty(kind, level):.3f})  "
                  f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}")

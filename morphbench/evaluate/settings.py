@@ -27,6 +27,10 @@ class Protocol:
     expected action of the tanh-normal it trained with, or 'mode', tanh of the mean before the
     squash (Brax's inference), which acts beyond anything the policy did on average in training
     (docs/learning.md, "The deterministic policy")."""
+    levels: str = "auto"
+    """The difficulty ladder a sweep runs after the protocol (`morphbench.evaluate.ladder`):
+    'auto' (its default levels for runs trained on the curriculum map, none otherwise), 'none', or
+    a comma list of levels 1-12."""
 
     def checked(self) -> "Protocol":
         """The same protocol, or one sentence on what is wrong with it (before any run starts)."""
@@ -40,6 +44,9 @@ class Protocol:
         if self.checkpoint not in CHECKPOINTS:
             raise MorphbenchError(f"The evaluation checkpoint must be 'latest' or 'best', got {self.checkpoint!r}.")
         check_policy_action(self.action)
+        from morphbench.evaluate.ladder import ladder_levels
+
+        ladder_levels(self.levels, "curriculum")
         return dataclasses.replace(
             self,
             runs=validate.count(self.runs, "number of evaluation runs", 1, MAX_RUNS),

@@ -5,7 +5,8 @@
     DIR/runs/<body>-s<seed>/    one run directory each (`spec.run_name`: 0.15-s0, 0.15-foot0.05-s0;
                                 see `morphbench.sweep.worker`)
 
-Rerunning the same command skips finished runs (DONE), resumes interrupted ones from their last
+Rerunning the same command skips finished runs (DONE) whose evaluation files are all there, redoes
+what a finished run has lost (`worker.missing_outputs`), resumes interrupted ones from their last
 checkpoint and retries failed ones. Every file is written atomically, so a kill at any moment
 loses at most the iterations since a run's last checkpoint.
 """
@@ -28,7 +29,7 @@ from morphbench.files import (existing_output_folder, lock_exclusively, open_no_
 from morphbench.morphology import Morphology
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.spec import SweepSpec, run_name
-from morphbench.sweep.worker import FAILED, RUN_FILE, done_record, read_marker
+from morphbench.sweep.worker import FAILED, RUN_FILE, done_record, missing_outputs, read_marker, read_run
 
 SWEEP_FILE, STATUS_FILE, RUNS_DIR, SWEEP_LOCK = "sweep.toml", "status.csv", "runs", ".sweep.lock"
 STATUS_COLUMNS = ["run", "stroke_m", "seed", "state", "iterations_done", "iterations", "wall_s", "error", "updated_utc"]
@@ -219,14 +220,17 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
         runs = prepare(spec, out_dir)
         iterations = spec.train_config().iterations
         rows = [run_status(run, iterations) for run in runs]
-        todo = [run for run, row in zip(runs, rows) if row["state"] != "done"]
+        lost = {run.name: sum(missing_outputs(run.directory, read_run(run.directory)), [])
+                for run, row in zip(runs, rows) if row["state"] == "done"}
+        todo = [run for run, row in zip(runs, rows) if row["state"] != "done" or lost[run.name]]
         bodies = len(spec.bodies())
         print_fn(f"sweep {out_dir}: {len(runs)} runs ({bodies} {'bodies' if bodies > 1 else 'body'} × "
                  f"{len(spec.seeds)} seed{'s' if len(spec.seeds) > 1 else ''}), "
                  f"{len(runs) - len(todo)} already done, {len(todo)} to run, executor {executor}")
         for run, row in zip(runs, rows):
             if row["state"] == "done":
-                print_fn(f"skipping {run.name}: done")
+                print_fn(f"repairing {run.name}: {', '.join(lost[run.name])} missing" if lost[run.name]
+                         else f"skipping {run.name}: done")
         progress = Progress(runs, iterations, out_dir, len(todo), print_fn)
         progress.write()
         if todo:

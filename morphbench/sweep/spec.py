@@ -20,6 +20,7 @@ A sweep is written down as TOML (`sweeps/*.toml`, and `DIR/sweep.toml` once it h
     runs = 5
     duration_s = 20.0
     seed = 0                    # one command seed for every run, so strokes are compared on the same commands
+    levels = "auto"             # the difficulty ladder after it: "auto" (curriculum runs), "none", "2,4,6"
 """
 
 from __future__ import annotations
@@ -162,7 +163,8 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         raise MorphbenchError(f"{where}: [train] may only hold a [train.set] table of settings.")
     evaluation = data.get("evaluation", {})
     if not isinstance(evaluation, dict) or set(evaluation) - {f.name for f in dataclasses.fields(EvaluationSpec)}:
-        raise MorphbenchError(f"{where}: [evaluation] takes terrains, runs, duration_s, seed, checkpoint and action.")
+        raise MorphbenchError(f"{where}: [evaluation] takes terrains, runs, duration_s, seed, checkpoint, action "
+                              f"and levels.")
     defaults = EvaluationSpec()
     protocol = EvaluationSpec(
         terrains=_typed(evaluation, "terrains", str, defaults.terrains, where),
@@ -171,6 +173,7 @@ def from_dict(data: dict, where: str) -> SweepSpec:
         seed=_typed(evaluation, "seed", int, defaults.seed, where),
         checkpoint=_typed(evaluation, "checkpoint", str, defaults.checkpoint, where),
         action=_typed(evaluation, "action", str, defaults.action, where),
+        levels=_typed(evaluation, "levels", str, defaults.levels, where),
     )
     from morphbench import validate
 

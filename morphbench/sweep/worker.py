@@ -1,9 +1,12 @@
-"""One run of a sweep, start to finish: train (resuming), evaluate, then write DONE.
+"""One run of a sweep, start to finish: train (resuming), evaluate, climb the ladder, then write DONE.
 
     RUN_DIR/run.json    what this run is (body, seed, recipe, protocol), written by the sweep
     RUN_DIR/DONE        written last, atomically: the run is complete and will not be redone
     RUN_DIR/FAILED      the error of the last attempt (removed when the run is tried again)
     RUN_DIR/log.txt     everything the run printed
+
+A run that is done but has lost an evaluation file (`missing_outputs`) is taken up again: only
+what is missing is redone, and training only if it is not complete.
 
 Runs in its own process (`python -m morphbench.sweep.worker RUN_DIR`, or a Ray task), so a crash,
 a GPU out-of-memory or a hung compile costs one run, not the sweep.
@@ -22,6 +25,7 @@ import traceback
 from pathlib import Path
 from typing import Callable
 
+from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.files import lock_exclusively, open_no_follow, write_text_atomically
 
@@ -55,11 +59,61 @@ def is_done(run_dir: Path) -> bool:
     return done_record(run_dir) is not None
 
 
+def read_run(run_dir: Path) -> dict:
+    """run.json, or one sentence naming it when it is missing or damaged."""
+    path = run_dir / RUN_FILE
+    try:
+        with open_no_follow(path, "r") as handle:
+            record = json.loads(handle.read())
+    except FileNotFoundError:
+        raise MorphbenchError(f"{str(path)!r} is missing; rerun the sweep to write it.") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise MorphbenchError(f"{str(path)!r} is damaged ({type(error).__name__}); delete the run's folder to "
+                              f"start it anew.") from None
+    if not isinstance(record, dict) or not isinstance(record.get("evaluation"), dict):
+        raise MorphbenchError(f"{str(path)!r} is damaged (no evaluation protocol); delete the run's folder to "
+                              f"start it anew.")
+    return record
+
+
+def ladder_of(run_dir: Path, run: dict) -> tuple[int, ...]:
+    """The ladder levels this run's protocol asks for, given the terrain it trained on."""
+    from morphbench.evaluate.ladder import ladder_levels
+
+    terrain = "curriculum"
+    if rundir.config_path(run_dir).exists():
+        from morphbench.train.policy import read_run_config
+
+        terrain = read_run_config(run_dir)["train"].get("terrain", "flat")
+    # A run.json from before the key: its sweep ran the ladder the default way.
+    return ladder_levels(run["evaluation"].get("levels", "auto"), terrain)
+
+
+def missing_outputs(run_dir: Path, run: dict) -> tuple[list[str], list[str]]:
+    """A run's evaluation files that are absent: (the protocol's, the ladder's), paths from RUN_DIR."""
+    evaluation = run_dir / rundir.EVAL
+    protocol = [f"{rundir.EVAL}/{name}" for name in (rundir.COT, rundir.TRACKING, rundir.PROTOCOL)
+                if not (evaluation / name).is_file()]
+    ladder = ([f"{rundir.EVAL}/{name}" for name in (rundir.LADDER, rundir.LADDER_PROTOCOL)
+               if not (evaluation / name).is_file()] if ladder_of(run_dir, run) else [])
+    return protocol, ladder
+
+
+def _trained(run_dir: Path, iterations: int) -> bool:
+    """Every iteration is in metrics.csv and the last checkpoint is there: nothing to train."""
+    try:
+        with open_no_follow(run_dir / rundir.METRICS, "r") as handle:
+            rows = sum(1 for line in handle if line.strip()) - 1
+    except (FileNotFoundError, OSError, UnicodeDecodeError):
+        return False
+    return rows == iterations and (run_dir / rundir.CHECKPOINTS / "latest.npz").is_file()
+
+
 def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
     """Run one sweep run; never raises for the run's own errors: returns the DONE or FAILED record."""
     run_dir = Path(run_dir)
     done = done_record(run_dir)
-    if done is not None:
+    if done is not None and not any(missing_outputs(run_dir, read_run(run_dir))):
         return done
     lock = lock_exclusively(run_dir / LOCK, f"{run_dir} is being run by another process.")
     started = time.perf_counter()
@@ -79,7 +133,8 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
     try:
         (run_dir / FAILED).unlink(missing_ok=True)
         (run_dir / DONE).unlink(missing_ok=True)  # a damaged one: this attempt writes it anew
-        run = json.loads((run_dir / RUN_FILE).read_text())
+        run = read_run(run_dir)
+        from morphbench.evaluate.ladder import evaluate_ladder
         from morphbench.evaluate.protocol import evaluate
         from morphbench.morphology import Morphology
         from morphbench.terrain.generators import parse_terrains
@@ -91,13 +146,25 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
             raise MorphbenchError(
                 f"The recipe of preset {run['preset']!r} is now {recipe_hash(config)}, but this sweep started "
                 f"with {run['recipe_hash']} (morphbench changed?); start a new sweep directory.")
-        train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"], resume=True,
-              print_fn=say)
+        if _trained(run_dir, config.iterations):
+            say(f"trained: all {config.iterations} iterations are done")
+        else:
+            train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"],
+                  resume=True, print_fn=say)
         protocol = run["evaluation"]
-        evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],
-                 protocol["seed"], protocol["checkpoint"], print_fn=say,
-                 # A run.json from before the key: its sweep's other runs acted by the mode.
-                 action=protocol.get("action", "mode"))
+        # A run.json from before the key: its sweep's other runs acted by the mode.
+        action = protocol.get("action", "mode")
+        missing, missing_ladder = missing_outputs(run_dir, run)
+        if missing:
+            if done is not None:
+                say(f"repairing: {', '.join(missing)} missing, evaluating again")
+            evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],
+                     protocol["seed"], protocol["checkpoint"], print_fn=say, action=action)
+        levels = ladder_of(run_dir, run)
+        if missing_ladder:
+            say(f"the difficulty ladder: levels {', '.join(map(str, levels))} of every training family")
+            evaluate_ladder(run_dir, levels=levels, runs=protocol["runs"], duration_s=protocol["duration_s"],
+                            seed=protocol["seed"], which=protocol["checkpoint"], action=action, print_fn=say)
         record = {"state": "done", "finished": now(), "wall_s": round(time.perf_counter() - started, 1)}
         write_text_atomically(run_dir / DONE, json.dumps(record, indent=2))
         return record
