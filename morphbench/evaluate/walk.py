@@ -46,7 +46,7 @@ SETTLE_S = 1.0
 
 @dataclasses.dataclass(frozen=True)
 class Targets:
-    """The walking issue's targets for the quick preset."""
+    """The walking benchmark's targets for the quick preset."""
 
     forward_fraction: float = 0.9
     """Of the commanded forward distance, on average over robots."""
