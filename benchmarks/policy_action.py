@@ -19,7 +19,7 @@ from harness import checked_runs, run
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.settings import POLICY_ACTIONS
+from morphbench.rundir import POLICY_ACTIONS
 from morphbench.terrain.generators import parse_terrains
 
 SPEEDS_MPS = (0.3, 0.5, 0.7, 1.0)

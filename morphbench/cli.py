@@ -14,13 +14,12 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.settings import (
     MAX_VIDEO_S,
     MAX_WALK_ROBOTS,
-    POLICY_ACTIONS,
     WALK_ROBOTS,
     WALK_SEED,
     Protocol,
 )
 from morphbench.files import probe_writable, write_atomically
-from morphbench import validate
+from morphbench import rundir, validate
 from morphbench.morphology import AXES, MAX_STROKE_M, PLAIN_SPOT, Morphology
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
@@ -163,16 +162,19 @@ def _command_evaluate(args: argparse.Namespace) -> None:
     protocol = (validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
                 validate.seed(args.seed), args.checkpoint)
     if args.levels is not None:
-        from morphbench.evaluate.ladder import evaluate_ladder, parse_levels
+        from morphbench.evaluate.ladder import evaluate_ladder
+        from morphbench.evaluate.settings import parse_levels
         from morphbench.terrain.generators import TRAINING_KINDS
 
         levels = parse_levels(args.levels)
         kinds = TRAINING_KINDS if args.terrains == "all" else parse_terrains(args.terrains)
-        evaluate_ladder(run_dir, kinds, levels, *protocol, action=args.policy_action)
+        with rundir.hold(run_dir):  # not while the run trains, nor beside another evaluation of it
+            evaluate_ladder(run_dir, kinds, levels, *protocol, action=args.policy_action)
         return
     terrains = parse_terrains(args.terrains)
     # evaluate() checks the protocol's ranges (Protocol.checked) before it loads the policy.
-    evaluate(run_dir, terrains, *protocol, action=args.policy_action)
+    with rundir.hold(run_dir):
+        evaluate(run_dir, terrains, *protocol, action=args.policy_action)
 
 
 def _command_play(args: argparse.Namespace) -> None:
@@ -201,7 +203,7 @@ def _command_play(args: argparse.Namespace) -> None:
 
 
 def _add_policy_action(command: argparse.ArgumentParser) -> None:
-    command.add_argument("--policy-action", default=Protocol.action, choices=POLICY_ACTIONS,
+    command.add_argument("--policy-action", default=Protocol.action, choices=rundir.POLICY_ACTIONS,
                          help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before "
                               f"the squash, Brax's mode (default {Protocol.action})")
 
@@ -212,9 +214,10 @@ def _command_walk(args: argparse.Namespace) -> int:
     seed = validate.seed(args.seed)
     from morphbench.evaluate.walk import format_results, walk_benchmark, write_results
 
-    summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed, action=args.policy_action)
-    print(format_results(summary))
-    print(f"wrote {write_results(run_dir, summary)}")
+    with rundir.hold(run_dir):
+        summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed, action=args.policy_action)
+        print(format_results(summary))
+        print(f"wrote {write_results(run_dir, summary)}")
     return 0 if summary["met"] else 1
 
 
@@ -364,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help=f"seconds per run (default {protocol.duration_s:g})")
     evaluate.add_argument("--seed", default=str(protocol.seed), metavar="N",
                           help=f"seed of commands, headings and terrains (default {protocol.seed})")
-    evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=("latest", "best"),
+    evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=rundir.CHECKPOINT_NAMES,
                           help=f"which policy (default {protocol.checkpoint})")
     evaluate.add_argument("--levels", default=None, metavar="L1,L2",
                           help="the difficulty ladder instead: the training families (or --terrains among them) "
@@ -383,7 +386,7 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames")
     play.add_argument("--duration", default="10", metavar="S", help="seconds to render (default 10)")
     play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
-    play.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    play.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")
     play.set_defaults(handler=_command_play)
 
     walk = commands.add_parser(
@@ -400,7 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--robots", default=str(WALK_ROBOTS), metavar="N", help=f"robots per command (default {WALK_ROBOTS})")
     walk.add_argument("--seed", default=str(WALK_SEED), metavar="N",
                       help=f"seed of spawn points and headings (default {WALK_SEED})")
-    walk.add_argument("--checkpoint", default="latest", choices=("latest", "best"), help="which policy (default latest)")
+    walk.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")
     _add_policy_action(walk)
     walk.set_defaults(handler=_command_walk)
 

@@ -7,6 +7,7 @@
     RUN_DIR/checkpoints/         latest.npz and best.npz (the whole training state, no pickle)
     RUN_DIR/eval/                cot.csv, tracking.parquet, protocol.json (`morphbench evaluate`)
     RUN_DIR/walk.json            the walking benchmark (`morphbench walk`)
+    RUN_DIR/.lock                held by the one process writing the run (`hold`)
 
 Every other module names these files through this one.
 """
@@ -15,10 +16,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import existing_output_folder
+from morphbench.files import existing_output_folder, lock_exclusively
 
 CONFIG = "config.json"
 MODEL = "model"
@@ -27,6 +28,11 @@ TENSORBOARD = "tensorboard"
 CHECKPOINTS = "checkpoints"
 EVAL = "eval"
 WALK = "walk.json"
+LOCK = ".lock"
+CHECKPOINT_NAMES = ("latest", "best")
+"""The checkpoints a run keeps in RUN_DIR/checkpoints/: the last one written and the best reward's."""
+POLICY_ACTIONS = ("mean", "mode")
+"""How a run's deterministic policy can act (`morphbench.train.policy.load_policy`)."""
 COT, TRACKING, PROTOCOL = "cot.csv", "tracking.parquet", "protocol.json"
 """The evaluation's files, in RUN_DIR/eval/."""
 LADDER, LADDER_PROTOCOL = "ladder.csv", "ladder.json"
@@ -143,3 +149,18 @@ def morphology(record: dict[str, Any]):
     from morphbench.morphology import Morphology
 
     return Morphology.from_record(record)
+
+
+def hold(run_dir: str | Path) -> IO:
+    """The run's lock, held until the handle is closed (or the process dies): one writer per run,
+    whether a training, a sweep's worker, an evaluation or the walking benchmark."""
+    run_dir = Path(run_dir)
+    return lock_exclusively(run_dir / LOCK, f"{str(run_dir)!r} is being written by another morphbench process "
+                                            f"(a training, a sweep or an evaluation of it); wait until it ends.")
+
+
+def check_policy_action(action: object) -> str:
+    """The action, or one sentence: a deterministic policy acts by its mean or its mode."""
+    if action not in POLICY_ACTIONS:
+        raise MorphbenchError(f"The policy action must be {' or '.join(map(repr, POLICY_ACTIONS))}, got {action!r}.")
+    return action

@@ -167,12 +167,15 @@ def test_the_ladder_runs_each_family_at_each_level_with_the_same_commands(ladder
 
 def test_ladder_levels_are_real_terrains_and_bad_levels_are_refused(smoke_run, capsys):
     from morphbench.env.build import make_terrain
-    from morphbench.env.task import TaskConfig
-    from morphbench.evaluate.ladder import LADDER_LEVELS, ladder_levels
+    from morphbench.env.config import TaskConfig
+    from morphbench.evaluate.settings import LADDER_LEVELS, ladder_levels
 
     low, _ = make_terrain("eval:stairs_up:2", TaskConfig())
     high, _ = make_terrain("eval:stairs_up:12", TaskConfig())
-    assert np.ptp(high.heightfield.heights_m) > 3 * np.ptp(low.heightfield.heights_m)
+    def riser_m(terrain):  # the largest rise from one vertex to the next: the step height
+        return float(np.abs(np.diff(terrain.heightfield.heights_m, axis=1)).max())
+
+    assert riser_m(low) == pytest.approx(0.05 + 0.30 / 11, abs=0.005) and riser_m(high) == pytest.approx(0.35, abs=0.005)
     assert ladder_levels("auto", "curriculum") == LADDER_LEVELS and ladder_levels("auto", "flat") == ()
     assert ladder_levels("none", "curriculum") == () and ladder_levels("4, 2", "flat") == (2, 4)
     for bad, words in (("0", "level"), ("13", "level"), ("2,2", "twice"), ("", "comma list"), ("2,,4", "comma list"),

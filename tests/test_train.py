@@ -299,3 +299,37 @@ def test_a_learned_action_spread_is_one_per_action_and_starts_where_it_is_set():
             assert np.all(np.asarray(jax.grad(log_prob)(layers["spread"])) != 0)  # PPO's loss reaches it
     np.testing.assert_allclose(spreads["parameter"], 0.4, rtol=1e-5)
     assert np.ptp(spreads["network"], axis=0).min() > 1e-3  # one spread per state
+
+
+def test_one_writer_per_run_a_second_training_or_an_evaluation_is_refused(tmp_path):
+    """Two writers for real: a training runs; a second training of the same run and an evaluation
+    of it are refused in one sentence; once the first is killed, its lock is gone with it."""
+    import pandas as pd
+
+    run = tmp_path / "run"
+    command = [sys.executable, "-m", "morphbench", "train", "--stroke", "0", "--preset", "smoke",
+               "--set", "iterations=100000", "--out", str(run)]
+    first = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 600
+        while not (run / "checkpoints" / "latest.npz").exists():
+            assert first.poll() is None, first.stderr.read()[-2000:]
+            assert time.monotonic() < deadline
+            time.sleep(0.5)
+        second = subprocess.run([*command, "--resume"], capture_output=True, text=True, timeout=600)
+        assert second.returncode == 2, second.stderr[-2000:]
+        assert "is being written by another morphbench process" in second.stderr
+        evaluation = subprocess.run([sys.executable, "-m", "morphbench", "evaluate", str(run), "--terrains", "flat",
+                                     "--runs", "1", "--duration", "1"], capture_output=True, text=True, timeout=600)
+        assert evaluation.returncode == 2 and "being written" in evaluation.stderr, evaluation.stderr[-2000:]
+        assert first.poll() is None  # the first writer went on undisturbed
+    finally:
+        first.kill()
+        first.wait()
+    iterations = pd.read_csv(run / "metrics.csv")["iteration"]
+    assert list(iterations) == list(range(1, len(iterations) + 1))  # one writer: each iteration once
+    assert not (run / "eval").exists()
+    after = subprocess.run([sys.executable, "-m", "morphbench", "evaluate", str(run), "--terrains", "flat",
+                            "--runs", "1", "--duration", "1"], capture_output=True, text=True, timeout=600)
+    assert after.returncode == 0, after.stderr[-2000:]
+    assert (run / "eval" / "cot.csv").exists()

@@ -21,14 +21,10 @@ import pandas as pd
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import rollout, run_task, tables
-from morphbench.evaluate.settings import Protocol
+from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
 from morphbench.files import write_atomically
 from morphbench.terrain import generators
 from morphbench.train.policy import load_policy, read_run_config
-
-LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
-"""The levels a terrain study climbs by default: every other one, up to the paper's evaluation."""
-
 
 def difficulty(kind: str, level: int) -> float:
     """The number a reader knows a level by: slope [rad], step height [m] or obstacle height [m]
@@ -38,34 +34,6 @@ def difficulty(kind: str, level: int) -> float:
         if hasattr(params, name):
             return float(getattr(params, name))
     raise MorphbenchError(f"{kind!r} has no difficulty ladder.")
-
-
-def parse_levels(text: str) -> tuple[int, ...]:
-    """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
-    items = [item.strip() for item in text.split(",")]
-    if not text.strip() or any(not item for item in items):
-        raise MorphbenchError(f"--levels takes a comma list of levels 1 to 12 without empty items, got {text!r}.")
-    try:
-        levels = [int(item) for item in items]
-    except ValueError:
-        raise MorphbenchError(f"--levels takes whole levels 1 to 12, got {text!r}.") from None
-    for level in levels:
-        generators.check_level(level)
-    if len(set(levels)) != len(levels):
-        raise MorphbenchError(f"--levels names a level twice: {text!r}.")
-    return tuple(sorted(levels))
-
-
-def ladder_levels(levels: str, training_terrain: str) -> tuple[int, ...]:
-    """A protocol's `levels` for a run trained on `training_terrain`: 'auto' is LADDER_LEVELS for
-    the curriculum map and nothing otherwise (a flat-ground policy has no business on level 12)."""
-    if levels == "auto":
-        return LADDER_LEVELS if training_terrain == "curriculum" else ()
-    if levels == "none":
-        return ()
-    if not isinstance(levels, str):
-        raise MorphbenchError(f"The ladder's levels must be 'auto', 'none' or a comma list, got {levels!r}.")
-    return parse_levels(levels)
 
 
 def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRAINING_KINDS,

@@ -8,6 +8,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from morphbench.errors import MorphbenchError
+from morphbench.rundir import CHECKPOINT_NAMES, check_policy_action
+
 
 @dataclasses.dataclass(frozen=True)
 class Protocol:
@@ -23,7 +26,7 @@ class Protocol:
     """Command seed, shared by every run of a sweep: paired comparisons need the same commands."""
     checkpoint: str = "latest"
     action: str = "mean"
-    """How the deterministic policy acts (`POLICY_ACTIONS`, `morphbench.train.policy`): 'mean', the
+    """How the deterministic policy acts (`rundir.POLICY_ACTIONS`, `morphbench.train.policy`): 'mean', the
     expected action of the tanh-normal it trained with, or 'mode', tanh of the mean before the
     squash (Brax's inference), which acts beyond anything the policy did on average in training
     (docs/learning.md, "The deterministic policy")."""
@@ -35,17 +38,14 @@ class Protocol:
     def checked(self) -> "Protocol":
         """The same protocol, or one sentence on what is wrong with it (before any run starts)."""
         from morphbench import validate
-        from morphbench.errors import MorphbenchError
         from morphbench.terrain.generators import parse_terrains
 
         if not isinstance(self.terrains, str):
             raise MorphbenchError(f"The evaluation terrains must be text ('all' or a comma list), got {self.terrains!r}.")
         parse_terrains(self.terrains)
-        if self.checkpoint not in CHECKPOINTS:
+        if self.checkpoint not in CHECKPOINT_NAMES:
             raise MorphbenchError(f"The evaluation checkpoint must be 'latest' or 'best', got {self.checkpoint!r}.")
         check_policy_action(self.action)
-        from morphbench.evaluate.ladder import ladder_levels
-
         ladder_levels(self.levels, "curriculum")
         return dataclasses.replace(
             self,
@@ -55,17 +55,6 @@ class Protocol:
         )
 
 
-CHECKPOINTS = ("latest", "best")
-POLICY_ACTIONS = ("mean", "mode")
-
-
-def check_policy_action(action: object) -> str:
-    """The action, or one sentence: a deterministic policy acts by its mean or its mode."""
-    from morphbench.errors import MorphbenchError
-
-    if action not in POLICY_ACTIONS:
-        raise MorphbenchError(f"The policy action must be {' or '.join(map(repr, POLICY_ACTIONS))}, got {action!r}.")
-    return action
 MAX_RUNS = 1000
 """Most evaluation runs per terrain."""
 MAX_DURATION_S = 3600.0
@@ -93,3 +82,37 @@ run trained on; everything else (action scale, observation, control period) is t
 def evaluation_task(trained_overrides: dict[str, Any]) -> dict[str, Any]:
     """The run's task overrides with the protocol's changes on top."""
     return {**trained_overrides, **TASK_CHANGES}
+
+
+LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
+"""The levels a terrain study climbs by default: every other one, up to the paper's evaluation."""
+
+
+def parse_levels(text: str) -> tuple[int, ...]:
+    """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
+    items = [item.strip() for item in text.split(",")]
+    if not text.strip() or any(not item for item in items):
+        raise MorphbenchError(f"--levels takes a comma list of levels 1 to 12 without empty items, got {text!r}.")
+    try:
+        levels = [int(item) for item in items]
+    except ValueError:
+        raise MorphbenchError(f"--levels takes whole levels 1 to 12, got {text!r}.") from None
+    from morphbench.terrain.generators import check_level
+
+    for level in levels:
+        check_level(level)
+    if len(set(levels)) != len(levels):
+        raise MorphbenchError(f"--levels names a level twice: {text!r}.")
+    return tuple(sorted(levels))
+
+
+def ladder_levels(levels: str, training_terrain: str) -> tuple[int, ...]:
+    """A protocol's `levels` for a run trained on `training_terrain`: 'auto' is LADDER_LEVELS for
+    the curriculum map and nothing otherwise (a flat-ground policy has no business on level 12)."""
+    if levels == "auto":
+        return LADDER_LEVELS if training_terrain == "curriculum" else ()
+    if levels == "none":
+        return ()
+    if not isinstance(levels, str):
+        raise MorphbenchError(f"The ladder's levels must be 'auto', 'none' or a comma list, got {levels!r}.")
+    return parse_levels(levels)

@@ -27,9 +27,9 @@ from typing import Callable
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import lock_exclusively, open_no_follow, write_text_atomically
+from morphbench.files import open_no_follow, write_text_atomically
 
-RUN_FILE, DONE, FAILED, LOG, LOCK = "run.json", "DONE", "FAILED", "log.txt", ".lock"
+RUN_FILE, DONE, FAILED, LOG = "run.json", "DONE", "FAILED", "log.txt"
 
 
 def now() -> str:
@@ -78,7 +78,7 @@ def read_run(run_dir: Path) -> dict:
 
 def ladder_of(run_dir: Path, run: dict) -> tuple[int, ...]:
     """The ladder levels this run's protocol asks for, given the terrain it trained on."""
-    from morphbench.evaluate.ladder import ladder_levels
+    from morphbench.evaluate.settings import ladder_levels
 
     terrain = "curriculum"
     if rundir.config_path(run_dir).exists():
@@ -106,7 +106,7 @@ def _trained(run_dir: Path, iterations: int) -> bool:
             rows = sum(1 for line in handle if line.strip()) - 1
     except (FileNotFoundError, OSError, UnicodeDecodeError):
         return False
-    return rows == iterations and (run_dir / rundir.CHECKPOINTS / "latest.npz").is_file()
+    return rows == iterations and rundir.checkpoint_path(run_dir, "latest").is_file()
 
 
 def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> dict:
@@ -115,7 +115,7 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
     done = done_record(run_dir)
     if done is not None and not any(missing_outputs(run_dir, read_run(run_dir))):
         return done
-    lock = lock_exclusively(run_dir / LOCK, f"{run_dir} is being run by another process.")
+    lock = rundir.hold(run_dir)
     started = time.perf_counter()
     try:
         log = open_no_follow(run_dir / LOG, "a")
@@ -150,7 +150,7 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
             say(f"trained: all {config.iterations} iterations are done")
         else:
             train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"],
-                  resume=True, print_fn=say)
+                  resume=True, print_fn=say, hold_lock=False)  # this worker holds it
         protocol = run["evaluation"]
         # A run.json from before the key: its sweep's other runs acted by the mode.
         action = protocol.get("action", "mode")

@@ -140,8 +140,8 @@ PRESETS: dict[str, TrainConfig] = {
     # The paper's curriculum map on a 2-core CPU (docs/learning.md, "The terrain preset"): the quick
     # recipe's 800 flat iterations first, then the map with every paper term, the scan's noise and
     # the randomisation; half the commands steer to a heading, so robots walk straight far enough
-    # to be promoted. ≈ 24.6 M env steps in all: both bodies train side by side in about 1.5 h on
-    # two cores (docs/benchmarks.md), under the CPU budget of 40 M steps and 10× the quick preset.
+    # to be promoted. ≈ 24.6 M env steps in all, under the CPU budget of 40 M (its time on each
+    # host: docs/benchmarks.md).
     "terrain": TrainConfig(
         preset="terrain",
         ppo=CPU_PPO,
@@ -151,7 +151,7 @@ PRESETS: dict[str, TrainConfig] = {
         checkpoint_every=10,
         warmup=WarmupStage(iterations=800, terrain="flat", task_overrides=FLAT_TASK),
     ),
-    # Every artefact in about two minutes on a CPU: for tests and CI, learns nothing useful.
+    # Every artefact in seconds of training on a CPU: for tests and CI, learns nothing useful.
     "smoke": TrainConfig(
         preset="smoke",
         ppo=PPOConfig(num_envs=32, unroll_length=8, num_minibatches=2, num_updates_per_batch=2,

@@ -12,7 +12,7 @@ from brax.training.agents.ppo import networks as ppo_networks
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.settings import check_policy_action
+from morphbench.rundir import check_policy_action
 from morphbench.files import write_atomically
 from morphbench.train import checkpoint
 from morphbench.train.config import PPOConfig, check_networks

@@ -26,9 +26,9 @@ from brax.training.agents.ppo import networks as ppo_networks
 from brax.training.agents.ppo import optimizer as ppo_optimizer
 from brax.training.types import Transition
 
-from morphbench.train.config import PPOConfig
+from morphbench.train.config import ACTIVATION_NAMES, PPOConfig
 
-ACTIVATIONS = {"elu": nn.elu, "swish": nn.swish, "relu": nn.relu, "tanh": nn.tanh}
+ACTIVATIONS = {name: getattr(nn, name) for name in ACTIVATION_NAMES}  # flax.linen names them alike
 
 
 class TrainingState(NamedTuple):

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
-import functools
 import dataclasses
+import functools
 import json
 import math
 import time
@@ -171,11 +172,13 @@ def train(
     resume: bool = False,
     init_from: str | Path | None = None,
     print_fn: Callable[[str], None] = functools.partial(print, flush=True),
+    hold_lock: bool = True,
 ) -> Path:
     """Train one morphology (a Morphology, or a stroke of plain Spot's other parameters); returns the
     run directory. Resumes from checkpoints/latest.npz. `init_from`: another run whose best
     checkpoint's weights and observation statistics start this one (fine-tuning, e.g. on slopes
-    after flat ground); the optimiser and the step count start afresh."""
+    after flat ground); the optimiser and the step count start afresh. The run's lock
+    (`rundir.hold`) is held while it writes, unless the caller holds it (`hold_lock=False`)."""
     run_dir = Path(run_dir)
     checkpoints = run_dir / rundir.CHECKPOINTS
     if (checkpoints / LATEST).exists() and not resume:
@@ -213,68 +216,71 @@ def train(
                      best_after_iteration=warmup_end)  # a damaged log is refused here
     # Everything is checked: only now is anything written.
     checkpoints.mkdir(parents=True, exist_ok=True)
-    write_model(morphology, run_dir / rundir.MODEL)
-    write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
-    log.start()
-    if resuming:
-        print_fn(f"resuming from iteration {start_iteration} ({int(state.env_steps):,} env steps)")
-    elif resume:
-        print_fn("nothing to resume: starting a new run")
-    if "init_from" in record and not resuming:
-        start = record["init_from"]
-        print_fn(f"starting from {start['run']} ({start['checkpoint']} checkpoint, "
-                 f"{start['env_steps']:,} env steps of recipe {start['recipe_hash']})")
-    print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
-             f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
-             f"env steps" + (f", the first {warmup_end} on {config.warmup.terrain}" if warmup_end else ""))
-    print_fn(json.dumps(record["train"], default=str))
+    # One writer per run: a second training, a sweep's worker or an evaluation of this run is refused.
+    lock = rundir.hold(run_dir) if hold_lock else contextlib.nullcontext()
+    with lock:
+        write_model(morphology, run_dir / rundir.MODEL)
+        write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
+        log.start()
+        if resuming:
+            print_fn(f"resuming from iteration {start_iteration} ({int(state.env_steps):,} env steps)")
+        elif resume:
+            print_fn("nothing to resume: starting a new run")
+        if "init_from" in record and not resuming:
+            start = record["init_from"]
+            print_fn(f"starting from {start['run']} ({start['checkpoint']} checkpoint, "
+                     f"{start['env_steps']:,} env steps of recipe {start['recipe_hash']})")
+        print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
+                 f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
+                 f"env steps" + (f", the first {warmup_end} on {config.warmup.terrain}" if warmup_end else ""))
+        print_fn(json.dumps(record["train"], default=str))
 
-    def enter_terrain(state):
-        """The learner on the run's own terrain, and the state with its scan opened (`open_scan`)."""
-        terrain_env = stage_env(warming_up=False)
-        scale = dict(terrain_env.config.observation_scales)["heights"]
-        print_fn(f"iteration {warmup_end}: warm-up on {config.warmup.terrain} done; training on {config.terrain}")
-        return (Learner(wrap_for_training(terrain_env), config.ppo),
-                open_scan(state, terrain_env.observation_slices["heights"], scale * config.warmup.scan_spread_m))
+        def enter_terrain(state):
+            """The learner on the run's own terrain, and the state with its scan opened (`open_scan`)."""
+            terrain_env = stage_env(warming_up=False)
+            scale = dict(terrain_env.config.observation_scales)["heights"]
+            print_fn(f"iteration {warmup_end}: warm-up on {config.warmup.terrain} done; training on {config.terrain}")
+            return (Learner(wrap_for_training(terrain_env), config.ppo),
+                    open_scan(state, terrain_env.observation_slices["heights"], scale * config.warmup.scan_spread_m))
 
-    if warmup_end and start_iteration >= warmup_end:
-        if start_iteration == warmup_end:
-            learner, state = enter_terrain(state)
-        else:
-            learner = Learner(wrap_for_training(stage_env(warming_up=False)), config.ppo)
+        if warmup_end and start_iteration >= warmup_end:
+            if start_iteration == warmup_end:
+                learner, state = enter_terrain(state)
+            else:
+                learner = Learner(wrap_for_training(stage_env(warming_up=False)), config.ppo)
 
-    env_key = jax.random.fold_in(state.key, start_iteration)
-    env_state = learner.reset_envs(env_key)
-    session_start, session_steps = time.perf_counter(), 0
-    for iteration in range(start_iteration + 1, config.iterations + 1):
-        if warmup_end and iteration == warmup_end + 1 and start_iteration < warmup_end:
-            learner, state = enter_terrain(state)
-            env_state = learner.reset_envs(jax.random.fold_in(state.key, warmup_end))
-        tick = time.perf_counter()
-        state, env_state, summary = learner.iteration(state, env_state)
-        summary = {k: float(v) for k, v in jax.device_get(summary).items()}
-        elapsed = time.perf_counter() - tick
-        log.wall_s += elapsed
-        session_steps += config.ppo.env_steps_per_iteration
-        rate = config.ppo.env_steps_per_iteration / elapsed
-        if summary["episodes_ended"] == 0:
-            summary["episode_reward"] = summary["episode_length"] = float("nan")
-        row = {"iteration": iteration, "env_steps": int(state.env_steps), "wall_s": round(log.wall_s, 3),
-               "env_steps_per_s": round(rate, 1), **summary}
-        log.append(row)
-        if iteration % config.checkpoint_every == 0 or iteration in (config.iterations, warmup_end):
-            checkpoint.save(checkpoints / LATEST, state)
-        if iteration > warmup_end and np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
-            log.best_reward = row["episode_reward"]
+        env_key = jax.random.fold_in(state.key, start_iteration)
+        env_state = learner.reset_envs(env_key)
+        session_start, session_steps = time.perf_counter(), 0
+        for iteration in range(start_iteration + 1, config.iterations + 1):
+            if warmup_end and iteration == warmup_end + 1 and start_iteration < warmup_end:
+                learner, state = enter_terrain(state)
+                env_state = learner.reset_envs(jax.random.fold_in(state.key, warmup_end))
+            tick = time.perf_counter()
+            state, env_state, summary = learner.iteration(state, env_state)
+            summary = {k: float(v) for k, v in jax.device_get(summary).items()}
+            elapsed = time.perf_counter() - tick
+            log.wall_s += elapsed
+            session_steps += config.ppo.env_steps_per_iteration
+            rate = config.ppo.env_steps_per_iteration / elapsed
+            if summary["episodes_ended"] == 0:
+                summary["episode_reward"] = summary["episode_length"] = float("nan")
+            row = {"iteration": iteration, "env_steps": int(state.env_steps), "wall_s": round(log.wall_s, 3),
+                   "env_steps_per_s": round(rate, 1), **summary}
+            log.append(row)
+            if iteration % config.checkpoint_every == 0 or iteration in (config.iterations, warmup_end):
+                checkpoint.save(checkpoints / LATEST, state)
+            if iteration > warmup_end and np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
+                log.best_reward = row["episode_reward"]
+                checkpoint.save(checkpoints / BEST, state)
+            mean_rate = session_steps / (time.perf_counter() - session_start)
+            eta = (config.iterations - iteration) * config.ppo.env_steps_per_iteration / mean_rate
+            # No episode ended in this iteration: there is no episode reward to show (NaN in metrics.csv).
+            reward = f"{row['episode_reward']:8.3f}" if np.isfinite(row["episode_reward"]) else f"{'—':>8}"
+            print_fn(f"iter {iteration:>5}/{config.iterations}  steps {row['env_steps'] / 1e6:7.2f}M  "
+                     f"reward {reward}  tracking {row['tracking_lin_vel']:.3f}  "
+                     f"level {row['terrain_level']:5.2f}  {rate:8,.0f} steps/s  ETA {_format_duration(eta)}")
+        if not (checkpoints / BEST).exists():
             checkpoint.save(checkpoints / BEST, state)
-        mean_rate = session_steps / (time.perf_counter() - session_start)
-        eta = (config.iterations - iteration) * config.ppo.env_steps_per_iteration / mean_rate
-        # No episode ended in this iteration: there is no episode reward to show (NaN in metrics.csv).
-        reward = f"{row['episode_reward']:8.3f}" if np.isfinite(row["episode_reward"]) else f"{'—':>8}"
-        print_fn(f"iter {iteration:>5}/{config.iterations}  steps {row['env_steps'] / 1e6:7.2f}M  "
-                 f"reward {reward}  tracking {row['tracking_lin_vel']:.3f}  "
-                 f"level {row['terrain_level']:5.2f}  {rate:8,.0f} steps/s  ETA {_format_duration(eta)}")
-    if not (checkpoints / BEST).exists():
-        checkpoint.save(checkpoints / BEST, state)
-    log.tensorboard.close()
-    return run_dir
+        log.tensorboard.close()
+        return run_dir
