@@ -101,8 +101,22 @@ def test_training_curve_mean_and_spread_over_seeds():
     assert (first["mean"], first["low"], first["high"], first["seeds"]) == (2.0, 1.0, 3.0, 2)
     second = curve[(curve["stroke_m"] == 0.0) & (curve["iteration"] == 2)].iloc[0]
     assert second["mean"] == 2.0 and second["seeds"] == 1  # a NaN (no episode ended) is not a zero
-    figure = plot_training_curves(metrics, {"episode_reward": "reward"}, "reward")
-    assert len(figure.axes[0].get_lines()) == 2
+    figure = plot_training_curves(metrics, {"episode_reward": "reward"}, "reward", window=2)
+    lines = figure.axes[0].get_lines()
+    assert len(lines) == 4  # each body: the raw curve, faint, and its moving average
+    assert [line.get_alpha() for line in lines] == [0.3, None, 0.3, None]
+    assert list(lines[1].get_ydata()) == [2.0, 2.0]  # plain Spot: means 2.0 and 2.0 (one seed at iteration 2)
+    assert list(lines[3].get_ydata()) == [5.0, 5.5]
+
+
+def test_smoothed_curve_is_a_trailing_moving_average():
+    from morphbench.analysis.curves import smoothed
+
+    curve = pd.DataFrame({"iteration": [3, 1, 2, 4], "mean": [3.0, 1.0, 2.0, 10.0], "low": [3.0, 1.0, 2.0, 10.0],
+                          "high": [3.0, 1.0, 2.0, 10.0]})
+    result = smoothed(curve, window=3)
+    assert list(result["iteration"]) == [1, 2, 3, 4]
+    assert list(result["mean"]) == pytest.approx([1.0, 1.5, 2.0, 5.0])
 
 
 def synthetic_tracking() -> pd.DataFrame:
