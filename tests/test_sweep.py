@@ -297,8 +297,8 @@ def test_local_executor_gives_each_run_its_own_gpu(tmp_path, monkeypatch):
     devices = [(run.directory / "log.txt").read_text().split("CUDA_VISIBLE_DEVICES=")[1].split()[0] for run in runs]
     assert sorted(devices[:2]) == ["0", "1"] and devices[2] in ("0", "1")
     assert "GPUs 0, 1: one run per GPU" in lines
-    assert all(json.loads((run.directory / "FAILED").read_text())["error"].startswith("FileNotFoundError")
-               for run in runs)
+    assert all("run.json' is missing" in json.loads((run.directory / "FAILED").read_text())["error"]
+               for run in runs)  # one sentence naming the file
 
 
 def test_a_second_sweep_process_on_the_same_directory_is_refused(tmp_path, capsys):

@@ -146,7 +146,9 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
             raise MorphbenchError(
                 f"The recipe of preset {run['preset']!r} is now {recipe_hash(config)}, but this sweep started "
                 f"with {run['recipe_hash']} (morphbench changed?); start a new sweep directory.")
-        if _trained(run_dir, config.iterations):
+        if done is not None and _trained(run_dir, config.iterations):
+            # A repair: the run was done, only evaluation files are lost. Otherwise training resumes,
+            # which reads (and so checks) the checkpoint, even when every iteration is logged.
             say(f"trained: all {config.iterations} iterations are done")
         else:
             train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"],
