@@ -133,7 +133,7 @@ def crossed_level_markdown(table: pd.DataFrame, highest: pd.DataFrame, by: str =
         else:
             part = table[table["terrain"] == row.terrain]
             unit = DIFFICULTY_LABELS.get(row.terrain, "").split(" [")[-1].rstrip("]")
-            cells.append(f"{row.highest_all_bodies} ({row.difficulty:.3g} {unit})")
+            cells.append(f"{int(row.highest_all_bodies)} ({row.difficulty:.3g} {unit})")
             cells += [cot_analysis.format_cell(part[part[by] == v].iloc[0]) if (part[by] == v).any() else "—"
                       for v in values]
         if paper:
