@@ -134,6 +134,9 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         (run_dir / FAILED).unlink(missing_ok=True)
         (run_dir / DONE).unlink(missing_ok=True)  # a damaged one: this attempt writes it anew
         run = read_run(run_dir)
+        # A repair (the run was done and lost evaluation files) redoes only what is missing; a run that
+        # was not done (no DONE, or a damaged one) trains on and is evaluated anew, as before.
+        repairing = done is not None
         from morphbench.evaluate.ladder import evaluate_ladder
         from morphbench.evaluate.protocol import evaluate
         from morphbench.morphology import Morphology
@@ -146,9 +149,9 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
             raise MorphbenchError(
                 f"The recipe of preset {run['preset']!r} is now {recipe_hash(config)}, but this sweep started "
                 f"with {run['recipe_hash']} (morphbench changed?); start a new sweep directory.")
-        if done is not None and _trained(run_dir, config.iterations):
-            # A repair: the run was done, only evaluation files are lost. Otherwise training resumes,
-            # which reads (and so checks) the checkpoint, even when every iteration is logged.
+        if repairing and _trained(run_dir, config.iterations):
+            # Otherwise training resumes, which reads (and so checks) the checkpoint, even when every
+            # iteration is logged.
             say(f"trained: all {config.iterations} iterations are done")
         else:
             train(Morphology.from_record(run), config, run_dir, seed=run["seed"], backend=run["backend"],
@@ -157,13 +160,13 @@ def execute(run_dir: str | Path, print_fn: Callable[[str], None] = functools.par
         # A run.json from before the key: its sweep's other runs acted by the mode.
         action = protocol.get("action", "mode")
         missing, missing_ladder = missing_outputs(run_dir, run)
-        if missing:
-            if done is not None:
+        if missing or not repairing:
+            if missing and repairing:
                 say(f"repairing: {', '.join(missing)} missing, evaluating again")
             evaluate(run_dir, parse_terrains(protocol["terrains"]), protocol["runs"], protocol["duration_s"],
                      protocol["seed"], protocol["checkpoint"], print_fn=say, action=action)
         levels = ladder_of(run_dir, run)
-        if missing_ladder:
+        if levels and (missing_ladder or not repairing):
             say(f"the difficulty ladder: levels {', '.join(map(str, levels))} of every training family")
             evaluate_ladder(run_dir, levels=levels, runs=protocol["runs"], duration_s=protocol["duration_s"],
                             seed=protocol["seed"], which=protocol["checkpoint"], action=action, print_fn=say)
