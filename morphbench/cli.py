@@ -221,6 +221,20 @@ def _command_walk(args: argparse.Namespace) -> int:
     return 0 if summary["met"] else 1
 
 
+def _command_export(args: argparse.Namespace) -> None:
+    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    suffix = {"onnx": ".onnx", "numpy": ".npz"}[args.format]
+    out = _checked_output_path(args.out, (suffix,), f"--format {args.format} --out")
+    interface = out.with_suffix(".json")
+    if interface.is_dir() or interface.is_symlink():
+        raise MorphbenchError(f"Cannot write {str(interface)!r} (the policy's interface): it is a folder or a link.")
+    from morphbench.train.export import export_policy
+
+    with rundir.hold(run_dir):  # not while the run trains: its checkpoint may be mid-write
+        policy, interface = export_policy(run_dir, out, args.format, args.checkpoint, args.policy_action)
+    print(f"wrote {policy} and {interface} (observation layout, joints, action scale, body)")
+
+
 def _sweep_spec(args: argparse.Namespace):
     """The sweep asked for: a TOML file, --strokes/--seeds/--preset, or (neither) the one already in --out."""
     from morphbench.sweep import spec as sweep_spec
@@ -406,6 +420,26 @@ def build_parser() -> argparse.ArgumentParser:
     walk.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")
     _add_policy_action(walk)
     walk.set_defaults(handler=_command_walk)
+
+    export = commands.add_parser(
+        "export",
+        help="write a trained policy as ONNX (or NumPy) with a JSON that says how to drive the robot with it",
+        description=(
+            "Export the deterministic policy, observation normaliser folded in: --format onnx writes a graph "
+            "from observation [batch, size] to action [batch, joints] in [-1, 1] and joint_target (the "
+            "position actuators' targets); --format numpy writes the weights for morphbench's NumpyPolicy. "
+            "Beside it, OUT with .json: the observation's parts and scales, the height scan's points, the "
+            "joints in order, home pose, action scale, target limits, control period and body. ONNX needs "
+            "pip install 'morphbench[export]'."
+        ),
+    )
+    export.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    export.add_argument("--format", default="onnx", choices=("onnx", "numpy"), help="onnx (default) or numpy")
+    export.add_argument("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy")
+    export.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES,
+                        help="which policy (default latest, as evaluate)")
+    _add_policy_action(export)
+    export.set_defaults(handler=_command_export)
 
     sweep = commands.add_parser(
         "sweep",

@@ -23,7 +23,8 @@ from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.train import checkpoint
 from morphbench.train.config import resolve_config, recipe_hash
-from morphbench.train.policy import NumpyPolicy, export_numpy, load_policy, load_training_state, squashed_mean
+from morphbench.train.export import NumpyPolicy, export_numpy, export_policy
+from morphbench.train.policy import load_policy, load_training_state, squashed_mean
 from morphbench.train.ppo import Learner
 
 REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "tracking_lin_vel", "tracking_ang_vel",
@@ -130,6 +131,51 @@ def test_numpy_export_matches_the_jax_policy(smoke_run, tmp_path):
     # shrinks it visibly.
     assert np.all(np.abs(mean) <= np.abs(mode) + 1e-6) and np.all(np.sign(mean) == np.sign(mode))
     assert np.abs(mode).mean() - np.abs(mean).mean() > 0.02
+
+
+def test_the_onnx_export_acts_as_the_jax_policy_and_says_how_to_drive_the_robot(smoke_run, tmp_path):
+    onnxruntime = pytest.importorskip("onnxruntime")
+    record = json.loads((smoke_run / "config.json").read_text())
+    obs = np.random.default_rng(1).normal(size=(32, record["observation_size"])).astype(np.float32)
+    for action in ("mean", "mode"):
+        policy_path, interface_path = export_policy(smoke_run, tmp_path / f"{action}.onnx", "onnx", "latest", action)
+        assert interface_path == tmp_path / f"{action}.json"
+        session = onnxruntime.InferenceSession(str(policy_path))
+        exported, target = session.run(["action", "joint_target"], {"observation": obs})
+        expected = np.asarray(load_policy(smoke_run, "latest", action)(jnp.asarray(obs)))
+        np.testing.assert_allclose(exported, expected, atol=1e-5)
+        interface = json.loads(interface_path.read_text())
+        assert interface["action"] == action and interface["format"] == "onnx"
+        low, high = np.array(interface["joint_target_low"]), np.array(interface["joint_target_high"])
+        np.testing.assert_allclose(target, np.clip(np.array(interface["default_joint_pos"])
+                                                   + np.array(interface["action_scale"]) * expected, low, high), atol=1e-5)
+    # The interface describes the observation the run trained on, part by part, without gaps.
+    parts = interface["observation"]["parts"]
+    assert [p["name"] for p in parts][0] == "command" and parts[-1]["name"] == "heights"
+    assert all(a["start"] + a["size"] == b["start"] for a, b in zip(parts, parts[1:]))
+    assert interface["observation"]["size"] == parts[-1]["start"] + parts[-1]["size"] == record["observation_size"]
+    assert len(interface["observation"]["height_scan"]["points_forward_left_m"]) == parts[-1]["size"] == 231
+    assert len(interface["joints"]) == len(interface["action_scale"]) == record["action_size"] == 16
+    assert sum(j.endswith("_ext") for j in interface["joints"]) == 4  # the four slides
+    assert len(interface["home_qpos"]) == 7 + 16 and interface["body"]["stroke_m"] == 0.15
+    assert (smoke_run / interface["model_xml"]).is_file() and interface["control_dt_s"] == 0.02
+
+
+def test_the_export_command_writes_the_policy_and_its_interface_or_nothing(smoke_run, tmp_path, capsys):
+    out = tmp_path / "policy.npz"
+    assert main(["export", str(smoke_run), "--format", "numpy", "--out", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out and sorted(p.name for p in tmp_path.iterdir()) == ["policy.json", "policy.npz"]
+    obs = np.random.default_rng(2).normal(size=(4, 291)).astype(np.float32)
+    np.testing.assert_allclose(NumpyPolicy(out)(obs), np.asarray(load_policy(smoke_run, "latest")(obs)), atol=1e-5)
+    for argv, message in (
+        (["--out", str(tmp_path / "p.npz")], "must end in .onnx"),  # the default format is onnx
+        (["--format", "numpy", "--out", str(tmp_path / "p.onnx")], "must end in .npz"),
+        (["--out", str(tmp_path / "missing" / "p.onnx")], "does not exist"),
+        (["--format", "numpy", "--policy-action", "mode", "--out", str(tmp_path / "q.npz")], "carries both actions"),
+    ):
+        assert main(["export", str(smoke_run), *argv]) == 2, argv
+        assert message in capsys.readouterr().err, argv
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["policy.json", "policy.npz"]
 
 
 def test_the_squashed_mean_is_the_tanh_normals_expected_action():
