@@ -18,7 +18,7 @@ from morphbench.evaluate.settings import (
     WALK_SEED,
     Protocol,
 )
-from morphbench.files import probe_writable, write_atomically
+from morphbench.files import probe_writable, save_npz_atomically, write_atomically
 from morphbench import rundir, validate
 from morphbench.morphology import AXES, MAX_STROKE_M, PLAIN_SPOT, Morphology
 from morphbench.terrain.generators import ALL_KINDS
@@ -115,7 +115,7 @@ def _command_terrain(args: argparse.Namespace) -> None:
     print(f"heights      {heights.min() + 0.0:+.3f} to {heights.max() + 0.0:+.3f} m, "
           f"platform at {platform + 0.0:+.3f} m")
     if save_path is not None:
-        write_atomically(save_path, lambda tmp: np.savez(tmp, heights=heights, horizontal_scale=np.float32(resolution_m)))
+        save_npz_atomically(save_path, {"heights": heights, "horizontal_scale": np.float32(resolution_m)})
         print(f"wrote        {save_path}")
     if image_path is not None:
         from morphbench.terrain.render import save_surface_image
@@ -126,13 +126,13 @@ def _command_terrain(args: argparse.Namespace) -> None:
 
 def _command_train(args: argparse.Namespace) -> None:
     from morphbench.env.config import BACKENDS
-    from morphbench.train.config import parse_setting, resolve_config
+    from morphbench.train.config import parse_settings, resolve_config
 
     morphology = _morphology(args)  # validates before anything heavy starts
     if args.backend not in BACKENDS:
         raise MorphbenchError(f"Unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}.")
     seed = validate.seed(args.seed)
-    config = resolve_config(args.preset, dict(parse_setting(text) for text in args.set))
+    config = resolve_config(args.preset, dict(parse_settings(args.set)))
     out = Path(args.out)
     from morphbench import rundir
 
@@ -239,7 +239,7 @@ def _sweep_spec(args: argparse.Namespace):
     """The sweep asked for: a TOML file, --strokes/--seeds/--preset, or (neither) the one already in --out."""
     from morphbench.sweep import spec as sweep_spec
     from morphbench.sweep.runner import SWEEP_FILE
-    from morphbench.train.config import parse_setting
+    from morphbench.train.config import parse_settings
 
     other_axes = {axis.sweep_key: (axis.sweep_flag, getattr(args, axis.sweep_key))
                   for axis in AXES.values() if axis.field != "stroke_m"}
@@ -258,16 +258,16 @@ def _sweep_spec(args: argparse.Namespace):
         raise MorphbenchError("Give a sweep file (sweeps/*.toml) or --strokes, e.g. --strokes 0,0.15.")
     defaults = sweep_spec.EvaluationSpec()
     protocol = sweep_spec.EvaluationSpec(
-        terrains=args.terrains or defaults.terrains,
+        terrains=args.terrains if args.terrains is not None else defaults.terrains,
         runs=validate.count(args.eval_runs, "number of evaluation runs") if args.eval_runs is not None else defaults.runs,
         duration_s=(validate.number(args.eval_duration, "evaluation duration")
                     if args.eval_duration is not None else defaults.duration_s)).checked()
-    settings = tuple(sorted(parse_setting(text) for text in args.set or ()))
+    settings = tuple(sorted(parse_settings(args.set)))
     others = {key: sweep_spec.parse_list(text, flag.removeprefix("--"), float)
               for key, (flag, text) in other_axes.items() if text is not None}
     return sweep_spec.SweepSpec(
         strokes_m=sweep_spec.parse_list(args.strokes, "strokes", float), **others,
-        seeds=sweep_spec.parse_list(args.seeds or "0", "seeds", int),
+        seeds=sweep_spec.parse_list(args.seeds if args.seeds is not None else "0", "seeds", int),
         preset=args.preset or "quick", settings=settings, backend=args.backend or "auto", evaluation=protocol)
 
 

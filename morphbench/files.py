@@ -17,21 +17,45 @@ from typing import IO, Callable
 from morphbench.errors import MorphbenchError
 
 
+TEMPORARY_STEM_CHARS = 64
+"""Of the target's name in its temporary's: a legal 255-byte name must leave room for the rest."""
+
+
+def temporary_pattern(target: str | os.PathLike) -> str:
+    """The glob that matches the temporaries `write_atomically` makes for `target`."""
+    target = Path(target)
+    return f".{target.stem[:TEMPORARY_STEM_CHARS]}.*{_temporary_suffix(target)}"
+
+
+def _temporary_suffix(target: Path) -> str:
+    return target.suffix if len(target.suffix) <= 16 else ""
+
+
+def remove_stale_temporaries(folder: str | os.PathLike, names: tuple[str, ...] | list[str]) -> None:
+    """Delete what a killed writer left of `names` in `folder`. Only for a writer that holds the
+    folder's lock (or owns it alone): another live writer's temporary would go too."""
+    for name in names:
+        for stale in Path(folder).glob(temporary_pattern(Path(folder) / name)):
+            if stale.is_file() and not stale.is_symlink():
+                stale.unlink(missing_ok=True)
+
+
 def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> None:
     """Call write(temporary_path) in the target's folder, then rename it onto path.
 
-    The temporary file keeps the target's suffix, since some writers (numpy, matplotlib) choose
-    the format by it.
+    The temporary file keeps the target's suffix (unless it is very long), since some writers
+    (matplotlib) choose the format by it.
     """
     target = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=target.suffix)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem[:TEMPORARY_STEM_CHARS]}.",
+                                   suffix=_temporary_suffix(target))
     except OSError as error:
         raise MorphbenchError(f"Cannot write {str(target)!r}: {error.strerror or error}.") from None
     os.close(fd)
     try:
         write(Path(tmp))
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; colleagues should read results
+        os.chmod(tmp, 0o666 & ~current_umask())  # mkstemp makes 0600; colleagues should read results
         os.replace(tmp, target)  # rename replaces a link at `target` itself, never its target
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -42,7 +66,19 @@ def write_text_atomically(path: str | os.PathLike, text: str) -> None:
     write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
-def _umask() -> int:
+def save_npz_atomically(path: str | os.PathLike, arrays: dict) -> None:
+    """np.savez under exactly the name given: through a file, since a path not ending in .npz
+    (say `x.NPZ`) gets .npz appended by NumPy."""
+    import numpy as np
+
+    def write(tmp: Path) -> None:
+        with tmp.open("wb") as handle:
+            np.savez(handle, **arrays)
+
+    write_atomically(path, write)
+
+
+def current_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask

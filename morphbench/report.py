@@ -24,10 +24,14 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import refuse_links_inside, write_atomically, write_text_atomically
+from morphbench.files import current_umask, lock_exclusively, refuse_links_inside, write_atomically, write_text_atomically
 from morphbench.results import SweepResults, check_recipes, load_sweep
 
 REPORT_DIR = "report"
+REPORT_LOCK = ".report.lock"
+STAGING_PREFIX = ".report-"
+"""DIR/.report-*/: a report being written (or the one it replaces); a killed report leaves one,
+which the next report removes."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -255,28 +259,50 @@ def artefact_script(name: str, argv: list[str]) -> int:
 
 def write_report(sweep_dir: str | Path, allow_mixed_recipes: bool = False,
                  print_fn: Callable[[str], None] = print) -> Path:
-    out = Path(sweep_dir) / REPORT_DIR
+    """Write DIR/report/ whole or not at all: it is built in DIR/.report-*/ and renamed into
+    place, so a killed report leaves the previous report (or none), never half of a new one."""
+    import shutil
+    import tempfile
+
+    sweep_dir = Path(sweep_dir)
+    out = sweep_dir / REPORT_DIR
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise MorphbenchError(f"{str(out)!r} exists and is not a folder; move it away to write the report.")
     if out.exists():
         refuse_links_inside(out, "report")
     results = load_sweep(sweep_dir)
     hashes = check_recipes(results, allow_mixed_recipes)
-    out.mkdir(exist_ok=True)
-    made, skipped = {}, {}
-    for name, artefact in ARTEFACTS.items():
+    with lock_exclusively(sweep_dir / REPORT_LOCK, f"Another morphbench report is being written in "
+                                                   f"{str(sweep_dir)!r}; wait until it ends."):
+        for stale in sweep_dir.glob(f"{STAGING_PREFIX}*"):  # what a killed report left
+            if stale.is_dir() and not stale.is_symlink():
+                shutil.rmtree(stale, ignore_errors=True)
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=sweep_dir))
         try:
-            made[name] = artefact.make(results, out)
-            print_fn(f"{name:<24} {', '.join(p.name for p in made[name])}")
-        except Unavailable as reason:
-            skipped[name] = str(reason)
-            print_fn(f"{name:<24} skipped: {reason}")
-    write_atomically(out / "runs.csv", lambda tmp: results.runs.to_csv(tmp, index=False))
-    for line in results.missing:
-        print_fn(f"missing: {line}")
-    index = out / "index.html"
-    write_text_atomically(index, _page(results, made, skipped, hashes))
-    return index
+            staging.chmod(out.stat().st_mode & 0o777 if out.exists() else 0o777 & ~current_umask())
+            made, skipped = {}, {}
+            for name, artefact in ARTEFACTS.items():
+                try:
+                    made[name] = artefact.make(results, staging)
+                    print_fn(f"{name:<24} {', '.join(p.name for p in made[name])}")
+                except Unavailable as reason:
+                    skipped[name] = str(reason)
+                    print_fn(f"{name:<24} skipped: {reason}")
+            write_atomically(staging / "runs.csv", lambda tmp: results.runs.to_csv(tmp, index=False))
+            for line in results.missing:
+                print_fn(f"missing: {line}")
+            write_text_atomically(staging / "index.html", _page(results, made, skipped, hashes))
+            if out.exists():  # two renames: between them there is no report, never a mixed one
+                old = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=sweep_dir))
+                out.rename(old / REPORT_DIR)
+                staging.rename(out)
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                staging.rename(out)
+        finally:
+            if staging.exists():
+                shutil.rmtree(staging, ignore_errors=True)
+    return out / "index.html"
 
 
 # --- the page ---------------------------------------------------------------------------------
@@ -339,8 +365,8 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
                        '<a href="table2_cot.tex">LaTeX</a>.</p>')
     if not results.cot.empty and results.cot["knee_peak_over_limit"].notna().any():
         parts.append(_knee_table(results.cot, by))
-    paired_path = results.directory / REPORT_DIR / "paired_cot.csv"
     if "paired_cot" in made:
+        paired_path = next(path for path in made["paired_cot"] if path.suffix == ".csv")
         if by == "stroke_m":
             heading, text = "plain Spot", "CoT(stroke) − CoT(0) on the same training seed, commands and run; " \
                                           "negative favours the prismatic joint."
@@ -352,7 +378,7 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append(f"<h2>Paired differences against {html.escape(heading)}</h2>"
                      + _table_html(pd.read_csv(paired_path)) + f"<p>{html.escape(text)}</p>")
     if "table2_crossed" in made:
-        parts.append(_ladder_section(results.directory / REPORT_DIR))
+        parts.append(_ladder_section(made["table2_crossed"][0].parent))  # the folder being written
     if "tracking_errors" in made:
         parts.append("<h2>Tracking errors (RMS)</h2>" + _table_html(pd.read_csv(made["tracking_errors"][0])))
     for name, paths in made.items():

@@ -76,8 +76,14 @@ def load_sweep(directory: str | Path) -> SweepResults:
                          "train_wall_s": float(frame["wall_s"].iloc[-1]) if frame is not None else 0.0,
                          "error": status["error"]})
         eval_dir = run.directory / rundir.EVAL
-        if status["state"] == "done" and (eval_dir / rundir.COT).exists():
-            protocol = _read_json(eval_dir / rundir.PROTOCOL)
+        # protocol.json is written last (`evaluate.protocol.evaluate`): without it there is no evaluation.
+        protocol = (_read_json(eval_dir / rundir.PROTOCOL)
+                    if status["state"] == "done" and (eval_dir / rundir.PROTOCOL).exists() else None)
+        other = _other_protocol(protocol, spec.evaluation) if protocol is not None else None
+        if status["state"] == "done" and protocol is not None and other:
+            missing.append(f"{run.name} was evaluated under another protocol than the sweep's ({other}; "
+                           f"{eval_dir / rundir.PROTOCOL}); it is left out of the tables")
+        elif status["state"] == "done" and protocol is not None:
             # cot.csv's seed is the command seed; here `seed` is the training seed.
             # An evaluation from before protocol.json named the policy's action acted by the mode.
             rows = _read_cot(eval_dir / rundir.COT, protocol).rename(columns={"seed": "eval_seed"}).assign(
@@ -85,10 +91,13 @@ def load_sweep(directory: str | Path) -> SweepResults:
             cot.append(rows)
             tracking.append(_read_table(eval_dir / rundir.TRACKING, pd.read_parquet).assign(
                 **keys, eval_seed=protocol.get("seed")))
-            if (eval_dir / rundir.LADDER).exists():
+            if (eval_dir / rundir.LADDER_PROTOCOL).exists():
                 ladder_protocol = _read_json(eval_dir / rundir.LADDER_PROTOCOL)
                 ladder.append(_read_ladder(eval_dir / rundir.LADDER, ladder_protocol).rename(
                     columns={"seed": "eval_seed"}).assign(**keys))
+        elif status["state"] == "done":
+            missing.append(f"{run.name} is done but has no evaluation ({eval_dir / rundir.PROTOCOL} is missing); "
+                           f"`morphbench sweep --out {directory}` evaluates it")
         else:
             detail = f": {status['error']}" if status["error"] else ""
             missing.append(f"{run.name} is {status['state']} ({status['iterations_done']}/{iterations} iterations)"
@@ -105,6 +114,23 @@ def load_sweep(directory: str | Path) -> SweepResults:
         missing=tuple(missing),
         ladder=pd.concat(ladder, ignore_index=True) if ladder else pd.DataFrame(),
     )
+
+
+def _other_protocol(protocol: dict, sweep_protocol) -> str:
+    """How a run's protocol.json differs from the sweep's protocol ('' when it does not): a
+    Table II row must come from the protocol its header states."""
+    from morphbench.terrain.generators import parse_terrains
+
+    try:
+        expected = {"terrains": list(parse_terrains(sweep_protocol.terrains)), "runs": sweep_protocol.runs,
+                    "duration_s": float(sweep_protocol.duration_s), "seed": sweep_protocol.seed,
+                    "checkpoint": sweep_protocol.checkpoint}
+        # A key an older morphbench did not write is not a difference.
+        differences = [f"{key} {protocol[key]!r}, the sweep's {value!r}" for key, value in expected.items()
+                       if key in protocol and (float(protocol[key]) if key == "duration_s" else protocol[key]) != value]
+    except (TypeError, ValueError):
+        return "unreadable settings"
+    return "; ".join(differences)
 
 
 def _damaged(path: Path, detail: str) -> MorphbenchError:

@@ -56,6 +56,20 @@ def _wanted(low: float | None, high: float | None, low_open: bool, integral: boo
     return f"{kind} {' and '.join(bounds)}".strip()
 
 
+def comma_items(text: str, what: str) -> list[str]:
+    """The items of a comma list from the CLI, stripped: none empty (`0,,0.15` and a trailing comma
+    are refused, not read as defaults) and none twice."""
+    items = [item.strip() for item in str(text).split(",")]
+    if not str(text).strip():
+        raise MorphbenchError(f"{what} is empty.")
+    if any(not item for item in items):
+        raise MorphbenchError(f"{what} has an empty item: {text!r}.")
+    twice = sorted({item for item in items if items.count(item) > 1})
+    if twice:
+        raise MorphbenchError(f"{what} names {', '.join(twice)} twice: {text!r}.")
+    return items
+
+
 def count(value: Any, what: str, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
     """A whole number in [minimum, maximum]: robots, runs, iterations, jobs."""
     return int(number(value, what, minimum, maximum, integral=True))

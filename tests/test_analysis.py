@@ -263,6 +263,53 @@ def test_report_of_a_partial_sweep_says_what_is_missing(tmp_path):
     assert "paired comparisons need evaluated runs" in page
 
 
+def test_a_run_evaluated_under_another_protocol_or_not_to_the_end_is_left_out_and_named(tmp_path):
+    from morphbench.results import load_sweep
+
+    out = tmp_path / "sweep"
+    write_synthetic_sweep(out)
+    # An extra `evaluate --terrains wavy --seed 3` over one run's evaluation, and a killed one.
+    other = out / "runs/0-s1/eval/protocol.json"
+    other.write_text(json.dumps({"seed": 3, "terrains": ["wavy"], "runs": 3}))
+    (out / "runs/0.15-s1/eval/protocol.json").unlink()
+    results = load_sweep(out)
+    assert set(zip(results.cot["stroke_m"], results.cot["seed"])) == {(0.0, 0), (0.15, 0)}
+    assert set(results.cot["terrain"]) == {"flat", "stairs_up"}
+    lines = "\n".join(results.missing)
+    assert f"0-s1 was evaluated under another protocol than the sweep's (terrains ['wavy'], the sweep's " \
+           f"['flat', 'stairs_up']; seed 3, the sweep's 0; {other})" in lines
+    assert "0.15-s1 is done but has no evaluation" in lines and "protocol.json is missing" in lines
+
+
+def test_a_killed_report_leaves_the_last_whole_report_and_the_next_one_is_the_same(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "sweep"
+    write_synthetic_sweep(out)
+    command = [sys.executable, "-m", "morphbench", "report", str(out)]
+    start = time.monotonic()
+    subprocess.run(command, check=True, capture_output=True)
+    took = time.monotonic() - start
+    whole = {p.name: p.read_bytes() for p in (out / "report").iterdir()}
+    rng = np.random.default_rng(0)
+    for _ in range(5):  # SIGKILL at a random moment: the report is the last whole one, or none
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.2, 0.9) * took)
+        process.kill()
+        process.wait()
+        if (out / "report").exists():
+            assert sorted(p.name for p in (out / "report").iterdir()) == sorted(whole)
+    subprocess.run(command, check=True, capture_output=True)
+    again = {p.name: p.read_bytes() for p in (out / "report").iterdir()}
+    assert sorted(again) == sorted(whole)
+    for name in again:  # figures carry their creation time; tables and text are byte for byte
+        if name.endswith((".csv", ".md", ".tex")):
+            assert again[name] == whole[name], name
+    assert not list(out.glob(".report-*")), "a killed report's staging folder was left behind"
+
+
 def test_report_refuses_mixed_recipes_unless_told(tmp_path):
     from morphbench.report import write_report
 

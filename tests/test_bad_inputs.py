@@ -52,6 +52,15 @@ def _huge_header_checkpoint(path: Path) -> None:
                 handle.write(b"\0" * 64)
 
 
+def _nan_checkpoint(path: Path) -> None:
+    """The checkpoint of a training that diverged: every floating-point array NaN."""
+    with np.load(path) as data:
+        arrays = {k: np.full_like(data[k], np.nan) if np.issubdtype(data[k].dtype, np.floating) else data[k]
+                  for k in data.files}
+    with path.open("wb") as handle:
+        np.savez(handle, **arrays)
+
+
 def _link(path: Path, target: Path) -> None:
     if path.exists() or path.is_symlink():
         shutil.rmtree(path) if path.is_dir() and not path.is_symlink() else path.unlink()
@@ -81,6 +90,7 @@ RUN_DAMAGE = {
     "checkpoint_random": lambda w: _random_bytes(w / "run/checkpoints/latest.npz", 2000),
     "checkpoint_text": lambda w: (w / "run/checkpoints/latest.npz").write_text("not a checkpoint"),
     "checkpoint_huge_header": lambda w: _huge_header_checkpoint(w / "run/checkpoints/latest.npz"),
+    "checkpoint_nan_weights": lambda w: _nan_checkpoint(w / "run/checkpoints/latest.npz"),
     "run_is_a_file": lambda w: (shutil.rmtree(w / "run"), (w / "run").write_text("x")),
     "run_missing": lambda w: shutil.rmtree(w / "run"),
 }
@@ -260,11 +270,14 @@ def _cases() -> list:
     add("train-resume-tensorboard-link", resume, needs=("run",),
         setup=lambda w: _link(w / "run/tensorboard", w / "elsewhere"))
 
-    # evaluate, play, walk on damaged runs and bad values
-    for command, extra in (("evaluate", []), ("play", ["--terrain", "flat", "--out", "{w}/v.mp4"]), ("walk", [])):
+    add("train-set-twice", [*train, "--stroke", "0", "--set", "iterations=2", "--set", "iterations=3"])
+
+    # evaluate, play, walk, export on damaged runs and bad values
+    for command, extra in (("evaluate", []), ("play", ["--terrain", "flat", "--out", "{w}/v.mp4"]), ("walk", []),
+                           ("export", ["--out", "{w}/p.onnx"])):
         for name, damage in RUN_DAMAGE.items():
             add(f"{command}-{name}", [command, "{w}/run", *extra], setup=damage, needs=("run",))
-        for value in BAD_SEEDS:
+        for value in BAD_SEEDS if command != "export" else ():
             add(f"{command}-seed-{value!r}", [command, "{w}/run", *extra, "--seed", value], needs=("run",))
         add(f"{command}-checkpoint-unknown", [command, "{w}/run", *extra, "--checkpoint", "first"], needs=("run",))
         if command != "play":
@@ -276,7 +289,7 @@ def _cases() -> list:
         add(f"evaluate-duration-{value!r}", ["evaluate", "{w}/run", "--duration", value], needs=("run",))
         add(f"play-duration-{value!r}", ["play", "{w}/run", "--terrain", "flat", "--out", "{w}/v.mp4",
                                          "--duration", value], needs=("run",))
-    for value in ("lava", "", "flat,lava", "all,flat"):
+    for value in ("lava", "", "flat,lava", "all,flat", "flat,flat", "flat,", ",flat", "flat,,wavy"):
         add(f"evaluate-terrains-{value!r}", ["evaluate", "{w}/run", "--terrains", value], needs=("run",))
     for value in BAD_COUNTS + ["5000"]:
         add(f"walk-robots-{value!r}", ["walk", "{w}/run", "--robots", value], needs=("run",))
@@ -292,9 +305,9 @@ def _cases() -> list:
 
     # sweep
     sweep = ["sweep", "--preset", "smoke", "--out", "{w}/sw"]
-    for value in BAD_NUMBERS[:7] + ["0,-0", "0.31", "0,0", "0,nan", ","]:
+    for value in BAD_NUMBERS[:7] + ["0,-0", "0.31", "0,0", "0,nan", ",", "0,,0.15", "0,0.15,", ",0", "0,0.0"]:
         add(f"sweep-strokes-{value!r}", [*sweep, "--strokes", value])
-    for value in BAD_SEEDS + ["0,0", ","]:
+    for value in BAD_SEEDS + ["0,0", ",", "", "0,", "1,01"]:
         add(f"sweep-seeds-{value!r}", [*sweep, "--strokes", "0", "--seeds", value])
     for value in BAD_COUNTS[:8] + ["1.5", "0"]:
         add(f"sweep-eval-runs-{value!r}", [*sweep, "--strokes", "0", "--eval-runs", value])
@@ -304,6 +317,9 @@ def _cases() -> list:
     for setting in ("iterations=abc", "ppo.num_envs=abc", "ppo.learning_rate=NaN", "task.rewards=1", "bogus=1"):
         add(f"sweep-set-{setting}", [*sweep, "--strokes", "0", "--set", setting])
     add("sweep-terrains-unknown", [*sweep, "--strokes", "0", "--terrains", "lava"])
+    for value in ("", "flat,flat", "flat,"):
+        add(f"sweep-terrains-{value!r}", [*sweep, "--strokes", "0", "--terrains", value])
+    add("sweep-set-twice", [*sweep, "--strokes", "0", "--set", "iterations=2", "--set", "iterations=3"])
     add("sweep-backend-unknown", [*sweep, "--strokes", "0", "--backend", "tpu"])
     add("sweep-preset-unknown", ["sweep", "--strokes", "0", "--preset", "huge", "--out", "{w}/sw"])
     add("sweep-executor-unknown", [*sweep, "--strokes", "0", "--executor", "slurm"])

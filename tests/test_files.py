@@ -7,11 +7,13 @@ import json
 import os
 import stat
 
+import numpy as np
 import pytest
 
 from morphbench import validate
 from morphbench.errors import MorphbenchError
-from morphbench.files import lock_exclusively, open_no_follow, write_text_atomically
+from morphbench.files import (lock_exclusively, open_no_follow, remove_stale_temporaries, save_npz_atomically,
+                              temporary_pattern, write_atomically, write_text_atomically)
 from morphbench.sweep.worker import is_done, read_marker
 
 
@@ -85,3 +87,34 @@ def test_status_csv_carries_a_heartbeat(tmp_path):
     row = pd.read_csv(tmp_path / "status.csv").iloc[0]
     age = datetime.datetime.now(datetime.timezone.utc) - datetime.datetime.fromisoformat(row["updated_utc"])
     assert row["state"] == "running" and datetime.timedelta(0) <= age < datetime.timedelta(seconds=STATUS_REFRESH_S)
+
+
+def test_a_file_is_written_under_exactly_the_name_given(tmp_path):
+    # NumPy appends .npz to a path that does not end in it (x.NPZ); a file handle is taken as it is.
+    save_npz_atomically(tmp_path / "x.NPZ", {"a": np.arange(3)})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.NPZ"]
+    with np.load(tmp_path / "x.NPZ") as data:
+        np.testing.assert_array_equal(data["a"], np.arange(3))
+    # A legal name of 254 bytes (the limit is 255): the temporary's name must stay legal too.
+    long = "r" * 250 + ".csv"
+    write_text_atomically(tmp_path / long, "x")
+    long_no_suffix = "n" * 254
+    write_text_atomically(tmp_path / long_no_suffix, "y")
+    assert (tmp_path / long).read_text() == "x" and (tmp_path / long_no_suffix).read_text() == "y"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["x.NPZ", long, long_no_suffix])
+
+
+def test_a_killed_writers_temporaries_are_found_and_removed_and_nothing_else(tmp_path):
+    def interrupted(tmp):
+        tmp.write_text("half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_atomically(tmp_path / "latest.npz", interrupted)
+    assert not list(tmp_path.iterdir())  # an interrupted write cleans up after itself ...
+    # ... but a SIGKILL cannot: what it leaves matches the pattern and only that is removed.
+    for name in (".latest.abc123.npz", ".latest.zz.npz", ".best.q1.npz", "latest.npz", ".latestx.npz", "notes.txt"):
+        (tmp_path / name).write_text("x")
+    assert tmp_path.glob(temporary_pattern(tmp_path / "latest.npz"))
+    remove_stale_temporaries(tmp_path, ["latest.npz", "best.npz"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".latestx.npz", "latest.npz", "notes.txt"]

@@ -22,7 +22,7 @@ from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import rollout, run_task, tables
 from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
-from morphbench.files import write_atomically
+from morphbench.files import remove_stale_temporaries, write_atomically
 from morphbench.terrain import generators
 from morphbench.train.policy import load_policy, read_run_config
 
@@ -66,6 +66,9 @@ def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRA
                  f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}")
     out = run_dir / rundir.EVAL
     out.mkdir(exist_ok=True)
+    # ladder.json is the ladder's commit, as protocol.json is the protocol's (`protocol.evaluate`).
+    (out / rundir.LADDER_PROTOCOL).unlink(missing_ok=True)
+    remove_stale_temporaries(out, [rundir.LADDER, rundir.LADDER_PROTOCOL])
     ladder = pd.concat(frames, ignore_index=True)
     write_atomically(out / rundir.LADDER, lambda tmp: ladder.to_csv(tmp, index=False))
     write_atomically(out / rundir.LADDER_PROTOCOL, lambda tmp: tmp.write_text(json.dumps(

@@ -31,7 +31,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.knee import knee_excess
 from morphbench.evaluate.settings import Protocol, evaluation_task
-from morphbench.files import write_atomically
+from morphbench.files import remove_stale_temporaries, write_atomically
 from morphbench.morphology import Morphology
 from morphbench.terrain.generators import EVALUATION_KINDS
 from morphbench.train.policy import load_policy, read_run_config
@@ -192,11 +192,16 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
                  f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}")
     out = run_dir / rundir.EVAL
     out.mkdir(exist_ok=True)
+    # protocol.json is the evaluation's commit: it goes first and comes back last, so a killed or
+    # failed write leaves cot.csv and tracking.parquet without it, which every reader takes as no
+    # evaluation (and a sweep redoes), never as a mix of two evaluations.
+    (out / rundir.PROTOCOL).unlink(missing_ok=True)
+    remove_stale_temporaries(out, [rundir.COT, rundir.TRACKING, rundir.PROTOCOL])
     cot = pd.DataFrame(cot_rows, columns=COT_COLUMNS)
-    write_atomically(out / "cot.csv", lambda tmp: cot.to_csv(tmp, index=False))
+    write_atomically(out / rundir.COT, lambda tmp: cot.to_csv(tmp, index=False))
     series = pd.concat(tracking, ignore_index=True)
-    write_atomically(out / "tracking.parquet", lambda tmp: series.to_parquet(tmp, index=False))
-    write_atomically(out / "protocol.json", lambda tmp: tmp.write_text(json.dumps(
+    write_atomically(out / rundir.TRACKING, lambda tmp: series.to_parquet(tmp, index=False))
+    write_atomically(out / rundir.PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(terrains), "runs": runs, "duration_s": duration_s, "seed": seed, "checkpoint": which,
          "action": action, "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
     print_fn(f"{int(cot['fell'].sum())} of {len(cot)} runs fell (kept in cot.csv, flagged in 'fell'); "

@@ -90,9 +90,9 @@ LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
 
 def parse_levels(text: str) -> tuple[int, ...]:
     """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
-    items = [item.strip() for item in text.split(",")]
-    if not text.strip() or any(not item for item in items):
-        raise MorphbenchError(f"--levels takes a comma list of levels 1 to 12 without empty items, got {text!r}.")
+    from morphbench.validate import comma_items
+
+    items = comma_items(text, "--levels")
     try:
         levels = [int(item) for item in items]
     except ValueError:

@@ -20,12 +20,18 @@ def _execute(run_dir: str) -> dict:
     return execute(run_dir)
 
 
-def run_all(runs, jobs: int | None, progress, print_fn: Callable[[str], None]) -> None:
-    """Run each run's worker, at most `jobs` at a time; `progress` hears of every start and end."""
+def check_ray() -> None:
+    """Ray is installed, or one sentence."""
     try:
-        import ray
+        import ray  # noqa: F401
     except ImportError:
         raise MorphbenchError('The Ray executor needs Ray: pip install "morphbench[ray]".') from None
+
+
+def run_all(runs, jobs: int | None, progress, print_fn: Callable[[str], None]) -> None:
+    """Run each run's worker, at most `jobs` at a time; `progress` hears of every start and end."""
+    check_ray()
+    import ray
     started_here = not ray.is_initialized()
     if started_here:
         # With RAY_ADDRESS set this joins that cluster; without it, starts Ray on this machine.

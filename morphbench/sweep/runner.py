@@ -212,6 +212,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, exe
         raise MorphbenchError(f"Unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}.")
     if jobs is not None and jobs < 1:
         raise MorphbenchError("--jobs must be at least 1.")
+    if executor == "ray":
+        from morphbench.sweep.ray_executor import check_ray
+
+        check_ray()  # before the folder or its lock exist: a refusal writes nothing
     sweep_spec.check(spec)
     out_dir = Path(out_dir)
     check_folder(spec, out_dir)  # before the lock: a refusal leaves the folder as it was

@@ -121,12 +121,14 @@ def parse_list(text: str, what: str, kind: type) -> tuple:
     """A comma list from the CLI: numbers (strokes) or whole numbers 0 or more (seeds)."""
     from morphbench import validate
 
-    parts = [v for v in text.split(",") if v.strip()]
-    if not parts:
-        raise MorphbenchError(f"--{what} is empty.")
+    parts = validate.comma_items(text, f"--{what}")
     if kind is int:
-        return tuple(validate.seed(v, f"--{what} entry") for v in parts)
-    return tuple(validate.number(v, f"--{what} entry") for v in parts)
+        values = tuple(validate.seed(v, f"--{what} entry") for v in parts)
+    else:
+        values = tuple(validate.number(v, f"--{what} entry") for v in parts)
+    if len(set(values)) != len(values):  # 0 and 0.0, or 1 and 01: one value written twice
+        raise MorphbenchError(f"--{what} names one value twice: {text!r}.")
+    return values
 
 
 _KIND_NAMES = {int: "whole number", float: "number", str: "string"}

@@ -327,7 +327,9 @@ _GENERATORS: dict[type, Callable[..., np.ndarray]] = {
 
 def parse_terrains(text: str) -> tuple[str, ...]:
     """'all' or a comma list of evaluation terrains → their kinds, checked."""
-    kinds = EVALUATION_KINDS if text == "all" else tuple(k.strip() for k in text.split(",") if k.strip())
+    from morphbench.validate import comma_items
+
+    kinds = EVALUATION_KINDS if text == "all" else tuple(comma_items(text, "The list of terrains"))
     unknown = [k for k in kinds if k not in EVALUATION_KINDS]
     if unknown or not kinds:
         raise MorphbenchError(

@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_atomically
+from morphbench.files import save_npz_atomically
 
 
 class _Mismatch(Exception):
@@ -28,7 +28,7 @@ def _named_leaves(tree: Any) -> tuple[list[tuple[str, Any]], Any]:
 def save(path: str | Path, tree: Any) -> None:
     named, _ = _named_leaves(tree)
     arrays = {name: np.asarray(leaf) for name, leaf in named}
-    write_atomically(path, lambda tmp: np.savez(tmp, **arrays))
+    save_npz_atomically(path, arrays)
 
 
 def load(path: str | Path, template: Any) -> Any:
@@ -72,4 +72,9 @@ def _read_checked(handle, name: str, expected: jax.Array, path: Path) -> np.ndar
     data = handle.read(expected.size * expected.dtype.itemsize)
     if len(data) != expected.size * expected.dtype.itemsize:
         raise ValueError(f"{name} is truncated")
-    return np.frombuffer(data, dtype=dtype).reshape(shape).copy()
+    array = np.frombuffer(data, dtype=dtype).reshape(shape).copy()
+    if np.issubdtype(array.dtype, np.floating) and not np.all(np.isfinite(array)):
+        # A policy of NaN weights would act as zeros and be evaluated as if it had stood.
+        raise _Mismatch(f"The checkpoint {str(path)!r} holds non-finite values in {name}: the training it comes "
+                        f"from diverged, or the file was damaged; it is not used.")
+    return array

@@ -255,6 +255,16 @@ def parse_setting(text: str) -> tuple[str, Any]:
     return key.strip(), value
 
 
+def parse_settings(texts: list[str] | tuple[str, ...] | None) -> tuple[tuple[str, Any], ...]:
+    """Every `--set key=value`, in the order given; a key set twice is refused, not resolved by order."""
+    settings = [parse_setting(text) for text in texts or ()]
+    keys = [key for key, _ in settings]
+    twice = sorted({key for key in keys if keys.count(key) > 1})
+    if twice:
+        raise MorphbenchError(f"--set gives {', '.join(twice)} more than once; give each setting once.")
+    return tuple(settings)
+
+
 def task_config(config: TrainConfig) -> TaskConfig:
     return apply_overrides(TaskConfig(), dict(config.task_overrides))
 

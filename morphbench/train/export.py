@@ -18,7 +18,7 @@ import numpy as np
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_atomically, write_text_atomically
+from morphbench.files import save_npz_atomically, write_atomically, write_text_atomically
 from morphbench.rundir import check_policy_action
 from morphbench.train.policy import GAUSS_HERMITE_NODES, HERMITE_NODES, HERMITE_WEIGHTS, load_run, squashed_mean
 from morphbench.train.ppo import spread_constants
@@ -55,7 +55,7 @@ def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best")
     """The policy and its observation normaliser as a plain .npz for `NumpyPolicy`."""
     arrays = policy_arrays(run_dir, which)
     out_path = Path(out_path)
-    write_atomically(out_path, lambda tmp: np.savez(tmp, **arrays))
+    save_npz_atomically(out_path, arrays)
     return out_path
 
 
@@ -256,6 +256,6 @@ def export_policy(run_dir: str | Path, out_path: str | Path, fmt: str = "onnx", 
         interface["outputs"] = {"action": ["batch", int(arrays["action_size"])],
                                 "joint_target": ["batch", int(arrays["action_size"])]}
     else:
-        write_atomically(out_path, lambda tmp: np.savez(tmp, **arrays))
+        save_npz_atomically(out_path, arrays)
     write_text_atomically(interface_path, json.dumps(interface, indent=2))
     return out_path, interface_path

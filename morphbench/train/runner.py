@@ -18,7 +18,7 @@ import numpy as np
 from morphbench import rundir
 from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
-from morphbench.files import open_no_follow, write_text_atomically
+from morphbench.files import open_no_follow, remove_stale_temporaries, write_text_atomically
 from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
@@ -219,6 +219,7 @@ def train(
     # One writer per run: a second training, a sweep's worker or an evaluation of this run is refused.
     lock = rundir.hold(run_dir) if hold_lock else contextlib.nullcontext()
     with lock:
+        remove_stale_temporaries(checkpoints, [LATEST, BEST])  # what a killed save left; the lock is ours
         write_model(morphology, run_dir / rundir.MODEL)
         write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
         log.start()
