@@ -10,6 +10,7 @@ from __future__ import annotations
 import errno
 import fcntl
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import IO, Callable
@@ -103,11 +104,14 @@ def probe_writable(path: str | os.PathLike) -> None:
         raise MorphbenchError(f"Cannot write {str(path)!r}: {error.strerror or error}.") from None
 
 
-def refuse_links_inside(folder: str | os.PathLike, what: str) -> None:
-    """One sentence if `folder` holds a symbolic link anywhere (links are not followed to look)."""
+def refuse_unsafe_entries_inside(folder: str | os.PathLike, what: str) -> None:
+    """One sentence if `folder` holds, anywhere, a symbolic link (links are not followed to look)
+    or something that is neither a folder nor a regular file (a FIFO would block a reader)."""
     for root, dirs, files in os.walk(folder):
         for name in dirs + files:
             _refuse_link(Path(root) / name, what)
+        for name in files:
+            check_regular_file(Path(root) / name)
 
 
 def existing_output_folder(folder: str | os.PathLike, what: str) -> bool:
@@ -119,21 +123,45 @@ def existing_output_folder(folder: str | os.PathLike, what: str) -> bool:
     if not path.exists():
         probe_writable(path)
         return False
-    refuse_links_inside(path, what)
+    refuse_unsafe_entries_inside(path, what)
     return True
 
 
-def open_no_follow(path: str | os.PathLike, mode: str) -> IO:
-    """open(path, mode) for 'r', 'a' or 'w' that refuses a symbolic link at `path` in one sentence."""
-    path = Path(path)
-    flags = {"r": os.O_RDONLY, "a": os.O_WRONLY | os.O_CREAT | os.O_APPEND,
-             "w": os.O_WRONLY | os.O_CREAT | os.O_TRUNC}[mode]
+def _open_regular(path: Path, flags: int) -> int:
+    """os.open without following a link and without blocking on a FIFO; the descriptor of a
+    regular file, or one sentence (a FIFO, device or socket planted in a run folder would
+    otherwise hang the command or feed it anything)."""
     try:
-        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        fd = os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK, 0o666)
     except OSError as error:
         if error.errno == errno.ELOOP:
             _refuse_link(path)
+        if error.errno == errno.ENXIO:  # a FIFO opened for writing with no reader
+            raise MorphbenchError(f"{str(path)!r} is not a regular file (a FIFO); remove it and rerun.") from None
         raise
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise MorphbenchError(f"{str(path)!r} is not a regular file; remove it and rerun.")
+    os.set_blocking(fd, True)
+    return fd
+
+
+def check_regular_file(path: str | os.PathLike) -> None:
+    """One sentence if `path` exists and is not a regular file (a folder, FIFO, device, socket)."""
+    path = Path(path)
+    if (path.exists() or path.is_symlink()) and not stat.S_ISREG(path.lstat().st_mode):
+        raise MorphbenchError(f"{str(path)!r} is not a regular file; remove it and rerun.")
+
+
+def open_no_follow(path: str | os.PathLike, mode: str) -> IO:
+    """open(path, mode) for 'r', 'a' or 'w' that refuses a symbolic link or a file that is not a
+    regular one at `path` in one sentence."""
+    path = Path(path)
+    flags = {"r": os.O_RDONLY, "a": os.O_WRONLY | os.O_CREAT | os.O_APPEND,
+             "w": os.O_WRONLY | os.O_CREAT}[mode]
+    fd = _open_regular(path, flags)
+    if mode == "w":
+        os.ftruncate(fd, 0)  # only now: O_TRUNC would have emptied before the checks
     return os.fdopen(fd, mode, newline="" if mode != "r" else None)
 
 
@@ -145,10 +173,8 @@ def lock_exclusively(path: str | os.PathLike, busy_message: str) -> IO:
     """
     path = Path(path)
     try:
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        fd = _open_regular(path, os.O_WRONLY | os.O_CREAT)
     except OSError as error:
-        if error.errno == errno.ELOOP:
-            _refuse_link(path)
         raise MorphbenchError(f"Cannot create the lock {str(path)!r}: {error.strerror or error}.") from None
     handle = os.fdopen(fd, "w")
     try:

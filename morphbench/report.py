@@ -24,7 +24,7 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import current_umask, lock_exclusively, refuse_links_inside, write_atomically, write_text_atomically
+from morphbench.files import current_umask, lock_exclusively, refuse_unsafe_entries_inside, write_atomically, write_text_atomically
 from morphbench.results import SweepResults, check_recipes, load_sweep
 
 REPORT_DIR = "report"
@@ -269,7 +269,7 @@ def write_report(sweep_dir: str | Path, allow_mixed_recipes: bool = False,
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise MorphbenchError(f"{str(out)!r} exists and is not a folder; move it away to write the report.")
     if out.exists():
-        refuse_links_inside(out, "report")
+        refuse_unsafe_entries_inside(out, "report")
     results = load_sweep(sweep_dir)
     hashes = check_recipes(results, allow_mixed_recipes)
     with lock_exclusively(sweep_dir / REPORT_LOCK, f"Another morphbench report is being written in "

@@ -29,6 +29,7 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
+from morphbench.files import check_regular_file
 from morphbench.morphology import AXES
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
@@ -139,6 +140,7 @@ def _damaged(path: Path, detail: str) -> MorphbenchError:
 
 
 def _read_table(path: Path, reader) -> pd.DataFrame:
+    check_regular_file(path)  # a FIFO would block the reader forever
     try:
         return reader(path)
     except FileNotFoundError:

@@ -61,6 +61,13 @@ def _nan_checkpoint(path: Path) -> None:
         np.savez(handle, **arrays)
 
 
+def _fifo(path: Path) -> None:
+    """A named pipe where a file should be: opening it to read or write blocks without O_NONBLOCK."""
+    if path.exists() or path.is_symlink():
+        path.unlink()
+    os.mkfifo(path)
+
+
 def _link(path: Path, target: Path) -> None:
     if path.exists() or path.is_symlink():
         shutil.rmtree(path) if path.is_dir() and not path.is_symlink() else path.unlink()
@@ -113,6 +120,10 @@ SWEEP_DAMAGE = {
     "run_metrics_link": lambda w: (_undone(w), _link(w / SWEEP_RUN / "metrics.csv", w / "victim.txt")),
     "run_done_link": lambda w: _link(w / SWEEP_RUN / "DONE", w / "victim.txt"),
     "run_checkpoints_link": lambda w: (_undone(w), _link(w / SWEEP_RUN / "checkpoints", w / "elsewhere")),
+    "sweep_lock_fifo": lambda w: _fifo(w / "sweep/.sweep.lock"),
+    "run_lock_fifo": lambda w: (_undone(w), _fifo(w / SWEEP_RUN / ".lock")),
+    "run_metrics_fifo": lambda w: (_undone(w), _fifo(w / SWEEP_RUN / "metrics.csv")),
+    "sweep_toml_fifo": lambda w: _fifo(w / "sweep/sweep.toml"),
 }
 
 REPORT_DAMAGE = {
@@ -128,13 +139,16 @@ REPORT_DAMAGE = {
     "metrics_not_numeric": lambda w: (w / SWEEP_RUN / "metrics.csv").write_text(
         "iteration,env_steps,wall_s\n1,abc,2\n2,x,y\n"),
     "cot_random": lambda w: _random_bytes(w / SWEEP_RUN / "eval/cot.csv"),
+    "metrics_fifo": lambda w: _fifo(w / SWEEP_RUN / "metrics.csv"),
+    "cot_fifo": lambda w: _fifo(w / SWEEP_RUN / "eval/cot.csv"),
     "cot_not_numeric": lambda w: (w / SWEEP_RUN / "eval/cot.csv").write_text(
         (w / SWEEP_RUN / "eval/cot.csv").read_text().replace("flat,0,", "flat,zero,", 1)),
     "cot_truncated": lambda w: (w / SWEEP_RUN / "eval/cot.csv").write_text(
         "".join((w / SWEEP_RUN / "eval/cot.csv").read_text().splitlines(keepends=True)[:-1])),
     "cot_no_column": lambda w: (w / SWEEP_RUN / "eval/cot.csv").write_text("terrain,run\nflat,0\n"),
     "tracking_random": lambda w: _random_bytes(w / SWEEP_RUN / "eval/tracking.parquet"),
-    "protocol_missing": lambda w: (w / SWEEP_RUN / "eval/protocol.json").unlink(),
+    # A missing protocol.json is no evaluation (a killed evaluate), named on the page, not an error:
+    # tests/test_analysis.py::test_a_run_evaluated_under_another_protocol_or_not_to_the_end_is_left_out_and_named.
     "protocol_list": lambda w: (w / SWEEP_RUN / "eval/protocol.json").write_text("[1, 2]"),
 }
 
@@ -264,6 +278,8 @@ def _cases() -> list:
         "".join((w / "run/metrics.csv").read_text().splitlines(keepends=True)[:3])))
     add("train-resume-metrics-repeated", resume, needs=("run",), setup=lambda w: (w / "run/metrics.csv").write_text(
         (lambda lines: "".join(lines[:3] + lines[2:]))((w / "run/metrics.csv").read_text().splitlines(keepends=True))))
+    add("train-resume-metrics-fifo", resume, needs=("run",), setup=lambda w: _fifo(w / "run/metrics.csv"))
+    add("train-resume-lock-fifo", resume, needs=("run",), setup=lambda w: _fifo(w / "run/.lock"))
     add("train-resume-metrics-random", resume, needs=("run",), setup=lambda w: _random_bytes(w / "run/metrics.csv"))
     add("train-resume-metrics-link", resume, needs=("run",),
         setup=lambda w: _link(w / "run/metrics.csv", w / "victim.txt"))
@@ -384,6 +400,8 @@ def _tree(folder: Path) -> dict:
                 state[key] = ("link", os.readlink(path))
             elif path.is_dir():
                 state[key] = ("dir",)
+            elif not path.is_file():  # a FIFO: reading it would block
+                state[key] = ("special", path.lstat().st_mode)
             else:
                 state[key] = ("file", hashlib.sha1(path.read_bytes()).hexdigest(), path.stat().st_mode)
     return state

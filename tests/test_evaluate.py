@@ -178,7 +178,7 @@ def test_ladder_levels_are_real_terrains_and_bad_levels_are_refused(smoke_run, c
     assert riser_m(low) == pytest.approx(0.05 + 0.30 / 11, abs=0.005) and riser_m(high) == pytest.approx(0.35, abs=0.005)
     assert ladder_levels("auto", "curriculum") == LADDER_LEVELS and ladder_levels("auto", "flat") == ()
     assert ladder_levels("none", "curriculum") == () and ladder_levels("4, 2", "flat") == (2, 4)
-    for bad, words in (("0", "level"), ("13", "level"), ("2,2", "twice"), ("", "comma list"), ("2,,4", "comma list"),
+    for bad, words in (("0", "level"), ("13", "level"), ("2,2", "twice"), ("", "is empty"), ("2,,4", "empty item"),
                        ("a", "whole levels")):
         assert main(["evaluate", str(smoke_run), "--levels", bad]) == 2, bad
         assert words in capsys.readouterr().err, bad

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from morphbench.errors import MorphbenchError
+from morphbench.files import check_regular_file
 from morphbench.evaluate.settings import Protocol
 from morphbench.morphology import AXES, PLAIN_SPOT, Axis, Morphology
 
@@ -206,6 +207,7 @@ def _flat(table: dict, prefix: str = "") -> dict:
 
 def load(path: str | Path) -> SweepSpec:
     path = Path(path)
+    check_regular_file(path)  # a FIFO would block the read forever
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
