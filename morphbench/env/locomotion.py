@@ -88,6 +88,11 @@ class LocomotionEnv(Env):
         return observation_size(self._parts)
 
     @property
+    def home_qpos(self) -> jax.Array:
+        """The robot's start pose (the model's `home` keyframe), before a spawn moves it."""
+        return self._home_qpos
+
+    @property
     def observation_slices(self) -> dict[str, slice]:
         """Where each named part sits in the observation vector ('heights', 'joint_pos', ...)."""
         return part_slices(self._parts)

@@ -103,6 +103,7 @@ class NumpyPolicy:
 
 def policy_interface(run_dir: str | Path, which: str, action: str) -> dict:
     """What a program outside morphbench needs to build the observation and apply the action."""
+    from morphbench.env.observation import observation_parts
     from morphbench.evaluate.protocol import evaluation_env, run_task
     from morphbench.robot_names import actuated_joint_names
     from morphbench.terrain.scan import ScanGrid
@@ -111,10 +112,10 @@ def policy_interface(run_dir: str | Path, which: str, action: str) -> dict:
     morphology = rundir.morphology(record)
     env = evaluation_env(morphology, "flat", 0, run_task(record))[0]
     config, layout = env.config, env.layout
-    parts, start = [], 0
-    for part in env._parts:
-        parts.append({"name": part.name, "start": start, "size": part.size, "scale": part.scale})
-        start += part.size
+    slices = env.observation_slices
+    parts = [{"name": part.name, "start": slices[part.name].start, "size": part.size, "scale": part.scale}
+             for part in observation_parts(layout.nu, config)]
+    start = env.observation_size
     model_xml = sorted((Path(run_dir) / rundir.MODEL).glob("*.xml"))
     return {
         "run": record.get("name", Path(run_dir).name),
@@ -137,7 +138,7 @@ def policy_interface(run_dir: str | Path, which: str, action: str) -> dict:
             },
         },
         "joints": list(actuated_joint_names(morphology.has_slide)),
-        "home_qpos": np.asarray(env._home_qpos).round(6).tolist(),
+        "home_qpos": np.asarray(env.home_qpos).round(6).tolist(),
         "default_joint_pos": layout.default_joint_pos.round(6).tolist(),
         "action_scale": layout.action_scale.round(6).tolist(),
         "joint_target_low": layout.ctrl_low.round(6).tolist(),
