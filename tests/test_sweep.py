@@ -239,6 +239,32 @@ def test_sweep_toml_round_trips(tmp_path):
     assert sweep_spec.from_dict({"strokes_m": [0.0, 0.15]}, "x") == SweepSpec(strokes_m=(0.0, 0.15))
 
 
+
+def test_a_sweep_grows_by_seeds_or_bodies_and_nothing_else(tmp_path):
+    from morphbench.sweep import runner
+
+    out = tmp_path / "sweep"
+    first = SweepSpec(strokes_m=(0.0, 0.15), seeds=(0,), preset="smoke")
+    runner.prepare(first, out)
+    record = (out / "runs" / "0-s0" / "run.json").read_text()
+    grown = SweepSpec(strokes_m=(0.0, 0.1, 0.15), seeds=(0, 1), preset="smoke")
+    assert sweep_spec.grows(first, grown) and not sweep_spec.grows(grown, first)
+    runs = runner.prepare(grown, out)
+    assert sweep_spec.load(out / "sweep.toml") == grown
+    assert sorted(run.name for run in runs) == ["0-s0", "0-s1", "0.1-s0", "0.1-s1", "0.15-s0", "0.15-s1"]
+    assert (out / "runs" / "0-s0" / "run.json").read_text() == record  # the runs it had are untouched
+    assert all((out / "runs" / run.name / "run.json").is_file() for run in runs)
+    # Fewer seeds, another recipe, protocol or body parameter: refused, and the sweep stays as it was.
+    for other in (SweepSpec(strokes_m=(0.0, 0.1, 0.15), seeds=(1,), preset="smoke"),
+                  SweepSpec(strokes_m=(0.0, 0.1, 0.15), seeds=(0, 1), preset="quick"),
+                  SweepSpec(strokes_m=(0.0, 0.1, 0.15), seeds=(0, 1, 2), preset="smoke",
+                            settings=(("iterations", 3),)),
+                  SweepSpec(strokes_m=(0.0, 0.1, 0.15), seeds=(0, 1), preset="smoke",
+                            evaluation=sweep_spec.EvaluationSpec(runs=2))):
+        with pytest.raises(MorphbenchError, match="holds a different sweep.*add seeds or body values"):
+            runner.check_folder(other, out)
+    assert sweep_spec.load(out / "sweep.toml") == grown
+
 @pytest.mark.parametrize("text, message", [
     ("strokes_m = [0.0, 0.5]", "between 0 and 0.3"),
     ("strokes_m = [0.1, 0.1]", "same stroke twice"),

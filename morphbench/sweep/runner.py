@@ -1,6 +1,7 @@
 """`morphbench sweep`: every (body, seed) of a sweep trained and evaluated, resumably.
 
-    DIR/sweep.toml            what was asked, every default spelled out; a different sweep is refused
+    DIR/sweep.toml            what was asked, every default spelled out; a sweep may grow by seeds or
+                              bodies, any other change is refused
     DIR/status.csv            one row per run: state, progress, wall time, error (rewritten as runs change)
     DIR/runs/<body>-s<seed>/    one run directory each (`spec.run_name`: 0.15-s0, 0.15-foot0.05-s0;
                                 see `morphbench.sweep.worker`)
@@ -68,11 +69,13 @@ def check_folder(spec: SweepSpec, out_dir: Path) -> None:
         return
     existing = out_dir / SWEEP_FILE
     if existing.exists() or existing.is_symlink():
-        changes = sweep_spec.differences(sweep_spec.load(existing), spec)
-        if changes:
+        old = sweep_spec.load(existing)
+        changes = sweep_spec.differences(old, spec)
+        if changes and not sweep_spec.grows(old, spec):
             raise MorphbenchError(
                 f"{str(out_dir)!r} holds a different sweep ({'; '.join(changes)}). Rerun it as it was "
-                f"(`morphbench sweep --out {out_dir}` resumes it) or choose another --out.")
+                f"(`morphbench sweep --out {out_dir}` resumes it), add seeds or body values to it, or choose "
+                f"another --out.")
         return
     # A sweep killed before it wrote sweep.toml leaves at most its lock and an empty runs/.
     others = sorted(p.name for p in out_dir.iterdir() if p.name not in (SWEEP_LOCK, RUNS_DIR, STATUS_FILE))
@@ -91,7 +94,8 @@ def prepare(spec: SweepSpec, out_dir: Path) -> list[Run]:
     config = spec.train_config()
     header = (f"morphbench sweep: {len(spec.runs())} runs, preset {spec.preset}, recipe {recipe_hash(config)}, "
               f"{config.num_timesteps:,} env steps per run")
-    if not existing.exists():
+    # A grown sweep (more seeds or bodies, `sweep_spec.grows`) records what it now holds.
+    if not existing.exists() or sweep_spec.differences(sweep_spec.load(existing), spec):
         write_text_atomically(existing, sweep_spec.to_toml(spec, header))
     runs = runs_of(spec, out_dir)
     for run in runs:

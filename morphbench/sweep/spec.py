@@ -264,3 +264,15 @@ def differences(old: SweepSpec, new: SweepSpec) -> list[str]:
 
     a, b = fields(old), fields(new)
     return [f"{key}: {a[key]} → {b[key]}" for key in a if a[key] != b[key]]
+
+
+GROWABLE = ("seeds", *(axis.sweep_key for axis in AXES.values()))
+"""What a sweep may gain on a rerun: seeds, and values of a body parameter. Its recipe and protocol
+stay, so the runs it has are the runs it would train again, and one report compares them all."""
+
+
+def grows(old: SweepSpec, new: SweepSpec) -> bool:
+    """`new` is `old` with more seeds or more body values, and nothing else changed."""
+    same = {f.name for f in dataclasses.fields(SweepSpec)} - set(GROWABLE)
+    return (all(getattr(old, name) == getattr(new, name) for name in same)
+            and all(set(getattr(old, name)) <= set(getattr(new, name)) for name in GROWABLE))
