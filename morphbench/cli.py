@@ -145,8 +145,14 @@ def _command_train(args: argparse.Namespace) -> None:
 
 
 def _checked_run_dir(text: str, which: str) -> Path:
-    from morphbench import rundir
+    """A run directory with a trained policy; `shipped:STUDY/RUN` names a shipped one (its working copy)."""
+    from morphbench import rundir, shipped
 
+    if shipped.is_shipped(text):
+        if shipped.parse(text)[1] is None:
+            raise MorphbenchError(f"{text!r} is a shipped study; name one of its runs: "
+                                  f"{', '.join(f'{text}/{run}' for run in shipped.study_record(shipped.parse(text)[0])['runs'])}.")
+        text = str(shipped.materialize(text))
     run_dir = Path(text)
     rundir.read_record(run_dir)
     if not rundir.checkpoint_path(run_dir, which).is_file():
@@ -296,10 +302,22 @@ def _command_sweep(args: argparse.Namespace) -> int:
 
 
 def _command_report(args: argparse.Namespace) -> None:
+    from morphbench import shipped
     from morphbench.report import write_report
 
-    index = write_report(Path(args.sweep_dir), allow_mixed_recipes=args.allow_mixed_recipes)
+    sweep_dir = Path(args.sweep_dir)
+    if shipped.is_shipped(args.sweep_dir):
+        study, run = shipped.parse(args.sweep_dir)
+        if run is not None:
+            raise MorphbenchError(f"report takes a study, not a run: shipped:{study}.")
+        sweep_dir = shipped.materialize(args.sweep_dir)
+        shipped.reproduce(sweep_dir)
+    index = write_report(sweep_dir, allow_mixed_recipes=args.allow_mixed_recipes)
     print(f"wrote {index}")
+
+
+RUN_DIR_HELP = ("a directory written by morphbench train, or a shipped policy: shipped:quick/0-s0 or "
+                "shipped:quick/0.15-s0 (the README's, copied to results/shipped/quick/ on first use)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -372,7 +390,7 @@ def build_parser() -> argparse.ArgumentParser:
             "pushes and the deterministic policy. Writes RUN_DIR/eval/cot.csv and eval/tracking.parquet."
         ),
     )
-    evaluate.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    evaluate.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
     protocol = Protocol()
     evaluate.add_argument("--terrains", default=protocol.terrains, metavar="K1,K2",
                           help=f"'all' or a comma list of terrains (default {protocol.terrains})")
@@ -394,7 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="render a trained policy to a video and/or a strip of snapshots",
         description="Render run 0 of the evaluation protocol on one terrain with MuJoCo's offscreen renderer.",
     )
-    play.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    play.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
     play.add_argument("--terrain", required=True, metavar="KIND", help="one evaluation terrain")
     play.add_argument("--out", metavar="VIDEO.mp4", help="write an MP4 video")
     play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames")
@@ -413,7 +431,7 @@ def build_parser() -> argparse.ArgumentParser:
             "exits 1 when the quick preset's targets are not met."
         ),
     )
-    walk.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    walk.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
     walk.add_argument("--robots", default=str(WALK_ROBOTS), metavar="N", help=f"robots per command (default {WALK_ROBOTS})")
     walk.add_argument("--seed", default=str(WALK_SEED), metavar="N",
                       help=f"seed of spawn points and headings (default {WALK_SEED})")
@@ -433,7 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
             "pip install 'morphbench[export]'."
         ),
     )
-    export.add_argument("run_dir", metavar="RUN_DIR", help="a directory written by morphbench train")
+    export.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
     export.add_argument("--format", default="onnx", choices=("onnx", "numpy"), help="onnx (default) or numpy")
     export.add_argument("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy")
     export.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES,
@@ -481,7 +499,8 @@ def build_parser() -> argparse.ArgumentParser:
             "the CoT-vs-stroke curves and index.html. Runs trained with different recipes are refused."
         ),
     )
-    report.add_argument("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep")
+    report.add_argument("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: "
+                        "the README's policies, copied to results/shipped/quick/, evaluated and walked there first")
     report.add_argument("--allow-mixed-recipes", action="store_true",
                         help="compare runs even if their recipe hashes differ (the page says so)")
     report.set_defaults(handler=_command_report)

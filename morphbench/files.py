@@ -67,14 +67,14 @@ def write_text_atomically(path: str | os.PathLike, text: str) -> None:
     write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
-def save_npz_atomically(path: str | os.PathLike, arrays: dict) -> None:
-    """np.savez under exactly the name given: through a file, since a path not ending in .npz
-    (say `x.NPZ`) gets .npz appended by NumPy."""
+def save_npz_atomically(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> None:
+    """np.savez (or savez_compressed) under exactly the name given: through a file, since a path
+    not ending in .npz (say `x.NPZ`) gets .npz appended by NumPy."""
     import numpy as np
 
     def write(tmp: Path) -> None:
         with tmp.open("wb") as handle:
-            np.savez(handle, **arrays)
+            (np.savez_compressed if compressed else np.savez)(handle, **arrays)
 
     write_atomically(path, write)
 

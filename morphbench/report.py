@@ -355,6 +355,7 @@ def _page(results: SweepResults, made: dict[str, list[Path]], skipped: dict[str,
         parts.append(_speed_check(results.tracking, by, results.cot))
     if not results.cot.empty:
         parts.append(_fall_check(results.cot, by))
+    parts.append(_walk_section(results))
     parts.append("<h2>Runs</h2>" + _table_html(results.runs))
     if not results.cot.empty:
         parts.append("<h2>Table II: Cost of Transport</h2>" + _table_html(_beside_paper(
@@ -529,6 +530,31 @@ def _speed_table(speeds: pd.DataFrame, by: str = "stroke_m", cot: pd.DataFrame |
     return ("<h2>Speed: measured over commanded</h2>" + cells.to_html(border=0, classes="data")
             + "<p>Mean planar speed over mean commanded planar speed, every evaluation run and step until "
               "it fell; under 25% the policy is standing, 70% or more it walks, if it does not fall.</p>")
+
+
+def _walk_section(results: SweepResults) -> str:
+    """The walking benchmark of every run that has a walk.json (`morphbench walk`): whether each
+    policy walks on flat ground at all, before any of its costs is read."""
+    rows = []
+    for name in results.runs["run_name"]:
+        path = results.directory / "runs" / name / rundir.WALK
+        try:
+            summary = json.loads(path.read_text())
+            by_command = {r["command"]: r for r in summary["results"]}
+            rows.append({"run": name, **{f"{command} (share of target)": f"{r['fraction']:.1%}"
+                                         for command, r in by_command.items()},
+                         "fell": f"{sum(r['fell'] for r in by_command.values())} of "
+                                 f"{sum(r['robots'] for r in by_command.values())}",
+                         "targets": "met" if summary["met"] else "missed: " + "; ".join(summary["misses"])})
+        except FileNotFoundError:
+            continue
+        except (OSError, ValueError, KeyError, TypeError):
+            rows.append({"run": name, "targets": f"unreadable {rundir.WALK}"})
+    if not rows:
+        return ""
+    return ("<h2>Walking benchmark (flat ground)</h2>" + _table_html(pd.DataFrame(rows))
+            + "<p>From each run's walk.json (<code>morphbench walk RUN_DIR</code>): distance along each command "
+              "over its target (forward 0.5 m/s and sideways 0.3 m/s for 10 s, turning 0.5 rad/s), and falls.</p>")
 
 
 def _knee_table(cot: pd.DataFrame, by: str = "stroke_m") -> str:

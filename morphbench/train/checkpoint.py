@@ -1,12 +1,16 @@
 """Checkpoints as plain .npz files: arrays only, loaded with allow_pickle=False, so loading one
 can never run code. The tree structure comes from the code (a freshly initialised state), and
-every stored array must match it by name, shape and dtype."""
+every stored array must match it by name, shape and dtype.
+
+A training checkpoint holds the whole training state; a policy checkpoint (`save_policy`, what
+`morphbench.shipped` ships) holds only what acting needs: the observation statistics and the
+policy network, a fifth of the size. It can be evaluated, walked, played and exported, not trained on."""
 
 from __future__ import annotations
 
 import zipfile
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -25,10 +29,42 @@ def _named_leaves(tree: Any) -> tuple[list[tuple[str, Any]], Any]:
     return [(jax.tree_util.keystr(path), leaf) for path, leaf in leaves], treedef
 
 
-def save(path: str | Path, tree: Any) -> None:
+def save(path: str | Path, tree: Any, compressed: bool = False) -> None:
     named, _ = _named_leaves(tree)
     arrays = {name: np.asarray(leaf) for name, leaf in named}
-    save_npz_atomically(path, arrays)
+    save_npz_atomically(path, arrays, compressed)
+
+
+class PolicyCheckpoint(NamedTuple):
+    """What acting needs of a training state; its member names never collide with TrainingState's."""
+
+    normalizer_params: Any
+    policy: Any
+
+
+def save_policy(path: str | Path, state) -> None:
+    """The training state's observation statistics and policy network, compressed."""
+    save(path, PolicyCheckpoint(state.normalizer_params, state.params.policy), compressed=True)
+
+
+def holds_policy_only(path: str | Path) -> bool:
+    """Whether the checkpoint is a policy checkpoint (`save_policy`); False for a missing or
+    unreadable file, which `load` then names."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return any(name.startswith(".policy") for name in archive.namelist())
+    except (zipfile.BadZipFile, OSError):
+        return False
+
+
+def load_acting_state(path: str | Path, template):
+    """A training state to act with: the whole of a training checkpoint, or a policy checkpoint's
+    statistics and policy with the rest (value network, optimiser) as in `template`."""
+    if not holds_policy_only(path):
+        return load(path, template)
+    part = load(path, PolicyCheckpoint(template.normalizer_params, template.params.policy))
+    return template._replace(normalizer_params=part.normalizer_params,
+                             params=template.params.replace(policy=part.policy))
 
 
 def load(path: str | Path, template: Any) -> Any:

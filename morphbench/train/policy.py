@@ -49,11 +49,16 @@ def load_run(run_dir: str | Path, which: str):
     config = _ppo_config(record)
     network = make_network(record["observation_size"], record["action_size"], config)
     template = initial_training_state(network, make_optimizer(config), record["observation_size"], 0)
-    state = checkpoint.load(rundir.checkpoint_path(run_dir, which), template)
+    state = checkpoint.load_acting_state(rundir.checkpoint_path(run_dir, which), template)
     return state, record, config, network
 
 
 def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
+    """The whole training state, to train on: a policy checkpoint (a shipped policy) is refused."""
+    path = rundir.checkpoint_path(run_dir, which)
+    if checkpoint.holds_policy_only(path):
+        raise MorphbenchError(f"{str(path)!r} holds a policy only (no value network or optimiser state, as the "
+                              f"shipped policies): it can be evaluated, walked, played and exported, not trained on.")
     state, record, _, _ = load_run(run_dir, which)
     return state, record
 
