@@ -187,6 +187,7 @@ def _command_play(args: argparse.Namespace) -> None:
     # MuJoCo picks its OpenGL platform when first imported: headless rendering needs EGL.
     os.environ.setdefault("MUJOCO_GL", "egl")
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    compare = None if args.compare is None else _checked_run_dir(args.compare, args.checkpoint)
     if args.out is None and args.snapshots is None:
         raise MorphbenchError("Nothing to write: give --out video.mp4 and/or --snapshots frames.png.")
     video = _checked_output_path(args.out, (".mp4",), "--out")
@@ -199,12 +200,13 @@ def _command_play(args: argparse.Namespace) -> None:
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
     duration_s = validate.number(args.duration, "duration", 0.0, MAX_VIDEO_S, low_open=True)
-    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print)
+    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print,
+                           compare=compare)
     if video is not None:
         write_video(frames, video)
         print(f"wrote {video} ({len(frames)} frames)")
     if snapshots is not None:
-        write_snapshots(frames, snapshots)
+        write_snapshots(frames, snapshots, rows=1 if compare is None else 2)
         print(f"wrote {snapshots}")
 
 
@@ -415,7 +417,9 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
     play.add_argument("--terrain", required=True, metavar="KIND", help="one evaluation terrain")
     play.add_argument("--out", metavar="VIDEO.mp4", help="write an MP4 video")
-    play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames")
+    play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)")
+    play.add_argument("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, "
+                      "drawn to the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)")
     play.add_argument("--duration", default="10", metavar="S", help="seconds to render (default 10)")
     play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
     play.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")

@@ -198,33 +198,11 @@ def _add_sites_and_sensors(spec: mujoco.MjSpec, morphology: Morphology) -> None:
 
 
 def _add_scenery(spec: mujoco.MjSpec, base: mujoco.MjsBody, config: ModelConfig) -> None:
-    spec.add_texture(
-        name="skybox",
-        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-        rgb1=[0.3, 0.5, 0.7],
-        rgb2=[0.0, 0.0, 0.0],
-        width=512,
-        height=512,
-    )
-    spec.add_texture(
-        name="grid",
-        type=mujoco.mjtTexture.mjTEXTURE_2D,
-        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        rgb1=[0.2, 0.3, 0.4],
-        rgb2=[0.1, 0.2, 0.3],
-        mark=mujoco.mjtMark.mjMARK_EDGE,
-        markrgb=[0.8, 0.8, 0.8],
-        width=300,
-        height=300,
-    )
-    material = spec.add_material(name="grid", texrepeat=[1, 1], texuniform=True, reflectance=0.2)
-    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    """Floor, light and the tracking camera; the textures that make it a picture: `add_textures`."""
     spec.worldbody.add_geom(
         name=names.FLOOR_GEOM,
         type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[0, 0, 0.05],
-        material="grid",
         contype=0,
         conaffinity=1,
         condim=3,
@@ -241,6 +219,42 @@ def _add_scenery(spec: mujoco.MjSpec, base: mujoco.MjsBody, config: ModelConfig)
     )
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
+
+
+GROUND_MATERIAL = "grid"
+
+
+def add_textures(spec: mujoco.MjSpec) -> None:
+    """A gradient sky and a checker on the ground (the floor plane or the terrain), for a scene that
+    is looked at: `morphbench model`'s MJCF and `morphbench play`. The task's physics models go
+    without: URDF import discards visual assets at compile (`discardvisual`), which this turns off,
+    and textures would cost each of the task's model copies megabytes for nothing."""
+    spec.compiler.discardvisual = False
+    spec.add_texture(
+        name="skybox",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.55, 0.7, 0.9],
+        rgb2=[0.15, 0.25, 0.4],
+        width=512,
+        height=512,
+    )
+    spec.add_texture(
+        name=GROUND_MATERIAL,
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.62, 0.6, 0.55],
+        rgb2=[0.48, 0.46, 0.42],
+        mark=mujoco.mjtMark.mjMARK_EDGE,
+        markrgb=[0.85, 0.85, 0.8],
+        width=300,
+        height=300,
+    )
+    material = spec.add_material(name=GROUND_MATERIAL, texrepeat=[1, 1], texuniform=True, reflectance=0.1)
+    material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = GROUND_MATERIAL
+    for geom in spec.geoms:
+        if geom.name in (names.FLOOR_GEOM, names.TERRAIN_GEOM):
+            geom.material = GROUND_MATERIAL
 
 
 def _add_home_keyframe(spec: mujoco.MjSpec, morphology: Morphology, config: ModelConfig) -> None:
@@ -313,6 +327,7 @@ def write_model(
     """Write `<name>.urdf` and `<name>.xml` into out_dir; nothing is written unless both are good."""
     urdf_text = render_urdf(morphology)
     spec = build_spec(morphology, config, urdf_text)
+    add_textures(spec)
     model = spec.compile()
     mjcf_text = spec.to_xml()
     out = Path(out_dir)

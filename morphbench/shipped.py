@@ -81,9 +81,13 @@ def materialize(text: str, root: str | Path = WORK_ROOT, print_fn: Callable[[str
     target = Path(root) / study
     source = shipped_root() / study
     if target.exists() or target.is_symlink():
-        if not (target / STUDY_FILE).is_file() or (target / STUDY_FILE).read_bytes() != (source / STUDY_FILE).read_bytes():
-            raise MorphbenchError(f"{str(target)!r} is not this morphbench's copy of the shipped study {study!r}; "
-                                  f"move it away to copy the study afresh.")
+        copied = target / STUDY_FILE
+        if target.is_symlink() or not copied.is_file() or copied.is_symlink():
+            raise MorphbenchError(f"{str(target)!r} is not a copy of the shipped study {study!r}; move it away to "
+                                  f"copy the study there.")
+        if copied.read_bytes() != (source / STUDY_FILE).read_bytes():
+            raise MorphbenchError(f"{str(target)!r} holds another version of the shipped study {study!r} (from "
+                                  f"another morphbench); move it away to copy this one.")
     else:
         target.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{study}-", dir=target.parent))

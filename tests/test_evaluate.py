@@ -215,20 +215,38 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
     # On a height field, drawn around the robot's path (the whole field is the slow part of software
-    # OpenGL: tests/test_terrain.py checks that the window is the same ground).
+    # OpenGL: tests/test_terrain.py checks that the window is the same ground). With --compare the
+    # same run twice: the same terrain and commands, so the two halves are the same picture.
     import imageio.v2 as imageio
 
     video, strip = tmp_path / "walk.mp4", tmp_path / "strip.png"
     result = subprocess.run(
         [sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "wavy", "--duration", "1",
-         "--out", str(video), "--snapshots", str(strip)], capture_output=True, text=True, timeout=300)
+         "--compare", str(smoke_run), "--out", str(video), "--snapshots", str(strip)],
+        capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-2000:]
-    assert "rendered 25 of 25 frames" in result.stdout
+    assert result.stdout.count("rendered 25 of 25 frames") == 2
     frames = imageio.mimread(video)
-    assert len(frames) >= 20 and frames[0].shape == (480, 640, 3)
+    assert len(frames) >= 20 and frames[0].shape == (480, 1280, 3)
     assert np.abs(frames[0].astype(float) - frames[-1].astype(float)).mean() > 0.5  # the robot moved
     assert frames[0].std() > 10  # a picture, not a blank frame
-    assert imageio.imread(strip).shape[1] == 6 * 640
+    snapshots = imageio.imread(strip)
+    assert snapshots.shape[:2] == (2 * 480, 6 * 640)  # a row per body
+    np.testing.assert_array_equal(snapshots[:480], snapshots[480:])
+    picture = snapshots[:480, :640].astype(int)
+    yellow = (picture[..., 0] > 180) & (picture[..., 1] > 130) & (picture[..., 2] < 90)
+    assert yellow.sum() > 500  # the robot's body, in its colour
+    band = picture[:40].mean()  # the caption's dark band, lighter than the rest only where text is
+    assert band < picture[100:].mean()
+    from morphbench.evaluate.play import Rollout, caption  # what the band says
+    from morphbench.morphology import Morphology
+
+    rollout = Rollout(morphology=Morphology(0.15), env=None,
+                      qpos=np.array([[0, 0, 0.5, 1, 0, 0, 0]], float), qvel=np.array([[0.4, 0, 0, 0, 0, 0.2]], float),
+                      commands=np.array([[0.5, 0.0, 0.1]]), times_s=np.array([1.5]), fallen=np.array([True]))
+    assert caption(rollout, 0) == ["stroke 0.15 m   t =  1.5 s   FELL",
+                                   "command  vx +0.50  vy +0.00 m/s  yaw +0.10 rad/s",
+                                   "measured vx +0.40  vy +0.00 m/s  yaw +0.20 rad/s"]
 
 
 def test_reaching_the_time_limit_is_not_a_fall(evaluated):

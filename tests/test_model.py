@@ -252,6 +252,17 @@ def test_sensors_camera_and_scene_are_present(spot_models):
         assert model.geom(names.FLOOR_GEOM).type == mujoco.mjtGeom.mjGEOM_PLANE
 
 
+def test_the_written_scene_has_a_sky_and_a_checker_floor_and_the_task_models_do_not(tmp_path):
+    # URDF import discards visual assets at compile; `add_textures` keeps them for what is looked at.
+    from morphbench.env import make_env
+    from morphbench.model import GROUND_MATERIAL, write_model
+
+    _, xml_path, _ = write_model(Morphology(0.15), tmp_path)
+    model = mujoco.MjModel.from_xml_path(str(xml_path))
+    assert model.ntex == 2 and model.geom(names.FLOOR_GEOM).matid[0] == model.mat(GROUND_MATERIAL).id
+    assert make_env(0.15, "flat", "mujoco").physics.model.ntex == 0  # megabytes per model copy, for nothing
+
+
 def test_collision_shapes_are_box_capsules_and_spheres(spot_models):
     model = spot_models[0.15]
     robot = [i for i in range(model.ngeom) if model.geom_bodyid[i] != 0]

@@ -68,7 +68,7 @@ def test_a_shipped_copy_is_a_sweep_folder_made_once(copy, tmp_path):
     # Reused, not copied again; a folder that is not the copy is refused.
     assert shipped.materialize("shipped:quick/0-s0", copy.parent, print_fn=pytest.fail) == copy / "runs" / "0-s0"
     (tmp_path / "quick").mkdir()
-    with pytest.raises(MorphbenchError, match="not this morphbench's copy"):
+    with pytest.raises(MorphbenchError, match="is not a copy of the shipped study 'quick'"):
         shipped.materialize("shipped:quick", tmp_path)
     for text, message in (("shipped:nope", "No shipped study 'nope'; shipped: shipped:quick"),
                           ("shipped:quick/0-s9", "has no run '0-s9'; it has 0-s0, 0.15-s0")):

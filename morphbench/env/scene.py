@@ -33,6 +33,14 @@ def build_task_model(
 ) -> mujoco.MjModel:
     """dropped_sensors: the robot model's sensors the task does not read (a benchmark and a test
     put them back to measure what they cost)."""
+    return task_spec(morphology, terrain, model_config, dropped_sensors).compile()
+
+
+def task_spec(
+    morphology: Morphology, terrain: TerrainMap, model_config: ModelConfig = ModelConfig(),
+    dropped_sensors: tuple[str, ...] = names.BASE_IMU_SENSORS,
+) -> mujoco.MjSpec:
+    """The task's scene before compiling (`build_task_model`), for a caller that adds to it."""
     spec = build_spec(morphology, model_config)
     for sensor in dropped_sensors:
         spec.delete(spec.sensor(sensor))
@@ -53,7 +61,7 @@ def build_task_model(
         sensor.intprm[0] = 1  # data = "found": the number of matching contacts
         sensor.intprm[1] = 0  # no reduction
         sensor.intprm[2] = 1  # one slot
-    return spec.compile()
+    return spec
 
 
 def _sensor_slice(model: mujoco.MjModel, name: str) -> np.ndarray:
