@@ -511,10 +511,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+JAX_COMMANDS = ("train", "evaluate", "play", "walk", "export", "sweep")
+"""The commands that start JAX (a sweep through its workers): JAX_PLATFORMS is tried before them."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        from morphbench import environment
+
+        environment.check_environment()
+        if args.command in JAX_COMMANDS:
+            environment.check_jax_environment()
         return args.handler(args) or 0
     except MorphbenchError as error:
         sys.stderr.write(f"morphbench {args.command}: error: {error}\n")

@@ -8,6 +8,7 @@ mujoco or morphbench.env).
 from __future__ import annotations
 
 import dataclasses
+import os
 import warnings
 from pathlib import Path
 from typing import Callable
@@ -167,13 +168,25 @@ def draw_text(frame: np.ndarray, lines: list[str]) -> np.ndarray:
     return np.asarray(image)
 
 
+def open_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """MuJoCo's offscreen renderer, or one sentence when this machine has no such OpenGL platform
+    (MUJOCO_GL=glfw without a display, osmesa without its library)."""
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as error:  # mujoco.FatalError, PyOpenGL's errors, a missing display: all mean the same
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        raise MorphbenchError(f"MuJoCo cannot render with MUJOCO_GL={os.environ.get('MUJOCO_GL', '(unset)')} on "
+                              f"this machine ({first[:200]}); headless machines render with MUJOCO_GL=egl, "
+                              f"morphbench play's default.") from None
+
+
 def draw(rollout: Rollout, width: int = 640, height: int = 480,
          progress: Callable[[str], None] | None = None) -> list[np.ndarray]:
     """The rollout's frames, drawn on the terrain around its path, captioned."""
     model = render_model(rollout.env, rollout.morphology, rollout.qpos[:, :2])
     data = mujoco.MjData(model)
     camera = follow_camera(model)
-    renderer = mujoco.Renderer(model, height, width)
+    renderer = open_renderer(model, height, width)
     frames = []
     try:
         for i, qpos in enumerate(rollout.qpos):
