@@ -67,6 +67,26 @@ def write_text_atomically(path: str | os.PathLike, text: str) -> None:
     write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
+def write_texts_together(texts: dict[Path, str]) -> None:
+    """Files that belong together (a model's URDF and MJCF): every temporary is written before any
+    is renamed into place, so a full disk or a kill while writing leaves none of the new files,
+    never one without the other; a kill between the renames (microseconds) is the only gap."""
+    temporaries = {}
+    try:
+        for target, text in texts.items():
+            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem[:TEMPORARY_STEM_CHARS]}.",
+                                       suffix=_temporary_suffix(target))
+            temporaries[target] = Path(tmp)
+            with os.fdopen(fd, "w") as handle:
+                handle.write(text)
+            os.chmod(tmp, 0o666 & ~current_umask())
+        for target, tmp in temporaries.items():
+            os.replace(tmp, target)
+    finally:
+        for tmp in temporaries.values():
+            tmp.unlink(missing_ok=True)
+
+
 def save_npz_atomically(path: str | os.PathLike, arrays: dict, compressed: bool = False) -> None:
     """np.savez (or savez_compressed) under exactly the name given: through a file, since a path
     not ending in .npz (say `x.NPZ`) gets .npz appended by NumPy."""

@@ -18,7 +18,7 @@ import xacro
 
 from morphbench import robot_names as names
 from morphbench.errors import MorphbenchError
-from morphbench.files import write_text_atomically
+from morphbench.files import remove_stale_temporaries, write_texts_together
 from morphbench.morphology import Morphology
 from morphbench.templates import spot_template
 
@@ -337,8 +337,8 @@ def write_model(
         out.mkdir(parents=True, exist_ok=True)
         urdf_path = out / f"{morphology.name}.urdf"
         xml_path = out / f"{morphology.name}.xml"
-        for path, text in ((urdf_path, urdf_text), (xml_path, mjcf_text)):
-            write_text_atomically(path, text)
+        remove_stale_temporaries(out, [urdf_path.name, xml_path.name])
+        write_texts_together({urdf_path: urdf_text, xml_path: mjcf_text})
     except OSError as error:
         raise MorphbenchError(f"Cannot write into {str(out)!r}: {error.strerror}.") from None
     return urdf_path, xml_path, summarize(morphology, model)

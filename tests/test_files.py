@@ -118,3 +118,40 @@ def test_a_killed_writers_temporaries_are_found_and_removed_and_nothing_else(tmp
     assert tmp_path.glob(temporary_pattern(tmp_path / "latest.npz"))
     remove_stale_temporaries(tmp_path, ["latest.npz", "best.npz"])
     assert sorted(p.name for p in tmp_path.iterdir()) == [".latestx.npz", "latest.npz", "notes.txt"]
+
+
+def test_a_model_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
+    # A full disk while the MJCF is written (the URDF already done): neither file appears, no temporary stays.
+    import errno
+
+    from morphbench import files
+    from morphbench.model import write_model
+    from morphbench.morphology import Morphology
+
+    real_fdopen, calls = os.fdopen, []
+
+    class FullDisk:
+        def __init__(self, handle):
+            self.handle = handle
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def write(self, text):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    def fdopen(fd, *args, **kwargs):
+        calls.append(fd)
+        handle = real_fdopen(fd, *args, **kwargs)
+        return FullDisk(handle) if len(calls) == 2 else handle
+
+    monkeypatch.setattr(files.os, "fdopen", fdopen)
+    with pytest.raises(MorphbenchError, match="No space left on device"):
+        write_model(Morphology(0.15), tmp_path / "m")
+    assert len(calls) == 2 and list((tmp_path / "m").iterdir()) == []
+    monkeypatch.setattr(files.os, "fdopen", real_fdopen)
+    urdf, xml, _ = write_model(Morphology(0.15), tmp_path / "m")
+    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == sorted([urdf.name, xml.name])

@@ -27,6 +27,11 @@ def test_each_missed_target_is_named():
     assert any("3 falls" in m for m in misses)
 
 
+def test_a_near_miss_shows_the_digit_that_misses():
+    assert verdict([_result("forward", 0.898, 0.1)])[1] == ["forward distance 89.8% of commanded < 90%"]
+    assert verdict([_result("forward", 0.79, 0.1)])[1] == ["forward distance 79% of commanded < 90%"]
+
+
 def test_targets_are_the_issue_numbers_and_the_summary_reads_them():
     assert Targets() == Targets(forward_fraction=0.9, rms_error_mps=0.15, falls=0)
     text = format_results({"stroke_m": 0.15, "checkpoint": "latest", "duration_s": 10.0, "met": True, "misses": [],

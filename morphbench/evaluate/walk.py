@@ -105,7 +105,8 @@ def verdict(results: list[dict], targets: Targets = Targets()) -> tuple[bool, li
     by_name = {r["command"]: r for r in results}
     forward = by_name.get("forward")
     if forward and forward["fraction"] < targets.forward_fraction:
-        misses.append(f"forward distance {forward['fraction']:.0%} of commanded < {targets.forward_fraction:.0%}")
+        shown = ".0%" if f"{forward['fraction']:.0%}" != f"{targets.forward_fraction:.0%}" else ".1%"  # not "90% < 90%"
+        misses.append(f"forward distance {forward['fraction']:{shown}} of commanded < {targets.forward_fraction:.0%}")
     for name in ("forward", "sideways"):
         if name in by_name and by_name[name]["rms_error"] > targets.rms_error_mps:
             misses.append(f"{name} RMS error {by_name[name]['rms_error']:.3f} m/s > {targets.rms_error_mps} m/s")
