@@ -278,3 +278,34 @@ def test_every_evaluation_run_measures_the_knee_excess(evaluated):
     assert cot["knee_over_limit_share"].between(0, 1).all()
     # A standing or stepping Spot loads its knees with tens of N·m: the peak ratio is neither 0 nor absurd.
     assert cot["knee_peak_over_limit"].between(0.05, 115 / 31).all()
+
+
+def test_a_killed_evaluation_leaves_a_whole_one_or_none_and_the_next_gives_the_same_files(smoke_run, tmp_path):
+    # SIGKILL at random moments of `evaluate` (the late ones fall in the writing): protocol.json,
+    # written last, is there only beside the whole evaluation; the next run writes the same tables.
+    import time
+
+    run = tmp_path / "run"
+    shutil.copytree(smoke_run, run, ignore=shutil.ignore_patterns("eval", "walk.json"))
+    command = [sys.executable, "-m", "morphbench", "evaluate", str(run), "--terrains", "flat", "--runs", "1",
+               "--duration", "1"]
+    start = time.monotonic()
+    subprocess.run(command, check=True, capture_output=True, timeout=600)
+    took = time.monotonic() - start
+    names = ("cot.csv", "tracking.parquet", "protocol.json")
+    whole = {name: (run / "eval" / name).read_bytes() for name in names}
+    tracking = pd.read_parquet(run / "eval" / "tracking.parquet")
+    shutil.rmtree(run / "eval")
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.5, 1.0) * took)
+        process.kill()
+        process.wait()
+        if (run / "eval" / "protocol.json").exists():
+            assert {name: (run / "eval" / name).read_bytes() for name in names} == whole
+    subprocess.run(command, check=True, capture_output=True, timeout=600)
+    assert (run / "eval" / "cot.csv").read_bytes() == whole["cot.csv"]
+    assert (run / "eval" / "protocol.json").read_bytes() == whole["protocol.json"]
+    pd.testing.assert_frame_equal(pd.read_parquet(run / "eval" / "tracking.parquet"), tracking)
+    assert sorted(p.name for p in (run / "eval").iterdir()) == sorted(names)  # no temporary left
