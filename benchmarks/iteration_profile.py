@@ -34,7 +34,7 @@ def main() -> None:
 
     def learner_on(env):
         learner, state, env_state = preset_learner(env, ppo)
-        unroll = jax.jit(lambda s, e: learner._unroll(e, learner.make_policy(learner.policy_params(s)), s.key))
+        unroll = jax.jit(lambda s, e: learner.unroll(e, learner.make_policy(learner.policy_params(s)), s.key))
         return learner, state, env_state, unroll
 
     env = make_env(args.stroke, config.terrain, "mujoco", 0, **dict(config.task_overrides))

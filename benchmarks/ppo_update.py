@@ -3,7 +3,7 @@
 Usage: python benchmarks/ppo_update.py [--presets quick,paper] [--stroke 0.15] [--repeats 5]
 
 For each preset: one batch is collected with the preset's own env and networks, then
-`Learner._update` (epochs × minibatches of SGD, then the observation statistics) is timed on that
+`Learner.update` (epochs × minibatches of SGD, then the observation statistics) is timed on that
 fixed batch after its compile. The arithmetic is counted from the network sizes (a multiply-add is
 2 FLOP; a backward pass costs twice the forward), and set against two plain float32 matrix
 products timed in the same run: one of the update's own largest layer shape, one large (the
@@ -74,8 +74,8 @@ def main() -> None:
         ppo = config.ppo
         env = make_env(args.stroke, "flat", "mujoco", 0, **dict(config.task_overrides))
         learner, state, env_state = preset_learner(env, ppo)
-        _, data, _ = jax.jit(learner._collect)(state, env_state, jax.random.PRNGKey(2))
-        update = jax.jit(learner._update)
+        _, data, _ = jax.jit(learner.collect)(state, env_state, jax.random.PRNGKey(2))
+        update = jax.jit(learner.update)
         # In turn, so that the host's drift (±15% within minutes here) falls on both alike.
         timed = {"update": lambda: update(state, data, jax.random.PRNGKey(3)),
                  "alone": networks_alone(learner, state, data, ppo)}

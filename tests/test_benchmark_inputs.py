@@ -1,4 +1,4 @@
-"""The analysis scripts in benchmarks/ refuse bad input as the CLI does: one sentence, exit 2.
+"""The scripts in benchmarks/ and docs/experiments/scripts/ refuse bad input as the CLI does: one sentence, exit 2.
 
 Each case runs the script as a user would (`python benchmarks/NAME.py ...`, in a subprocess) and
 needs no trained run: every refusal comes before a policy is loaded.
@@ -12,7 +12,13 @@ from pathlib import Path
 
 import pytest
 
-BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+REPO = Path(__file__).resolve().parent.parent
+FOLDERS = (REPO / "benchmarks", REPO / "docs" / "experiments" / "scripts")
+"""Maintained benchmarks, and the scripts of past studies kept beside their write-ups."""
+
+
+def script_path(name: str) -> Path:
+    return next(folder / name for folder in FOLDERS if (folder / name).is_file())
 
 CASES = [
     ("action_saturation.py", ["{missing}"], "is not a training run"),
@@ -32,7 +38,7 @@ CASES = [
 @pytest.mark.parametrize("script, argv, expect", CASES, ids=[f"{c[0]}-{i}" for i, c in enumerate(CASES)])
 def test_a_bad_input_is_one_sentence_and_exit_2(script, argv, expect, tmp_path):
     argv = [a.format(missing=tmp_path / "no-such-run", tmp=tmp_path) for a in argv]
-    result = subprocess.run([sys.executable, str(BENCHMARKS / script), *argv], capture_output=True, text=True,
+    result = subprocess.run([sys.executable, str(script_path(script)), *argv], capture_output=True, text=True,
                             timeout=300)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()

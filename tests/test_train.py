@@ -241,7 +241,7 @@ def test_the_batch_keeps_only_the_next_observation_ppo_reads():
     env = wrap_for_training(make_env(0.15, config.terrain, "mujoco", 0, **dict(config.task_overrides)))
     learner = Learner(env, config.ppo)
     state = learner.init(0)
-    env_state, data, _ = jax.jit(learner._collect)(state, learner.reset_envs(jax.random.PRNGKey(1)), state.key)
+    env_state, data, _ = jax.jit(learner.collect)(state, learner.reset_envs(jax.random.PRNGKey(1)), state.key)
     envs, steps = config.ppo.num_envs, config.ppo.unroll_length
     assert data.observation.shape == (envs, steps, env.observation_size)
     assert data.next_observation.shape == (envs, 1, env.observation_size)
@@ -249,7 +249,7 @@ def test_the_batch_keeps_only_the_next_observation_ppo_reads():
     # Any earlier next observations at all (here: noise) leave the update as it is.
     earlier = jax.random.normal(jax.random.PRNGKey(2), (envs, steps - 1, env.observation_size))
     whole = data._replace(next_observation=jnp.concatenate([earlier, data.next_observation], axis=1))
-    update = jax.jit(learner._update)
+    update = jax.jit(learner.update)
     for kept, full in zip(jax.tree.leaves(update(state, data, jax.random.PRNGKey(3))),
                           jax.tree.leaves(update(state, whole, jax.random.PRNGKey(3)))):
         np.testing.assert_array_equal(kept, full)

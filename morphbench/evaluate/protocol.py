@@ -169,7 +169,7 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
              adapt_policy: Callable[[Callable], Callable] | None = None, action: str = Protocol.action) -> Path:
     """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet.
     adapt_policy wraps the loaded policy, for analyses that change what it sees
-    (benchmarks/blind_scan.py)."""
+    (docs/experiments/scripts/blind_scan.py)."""
     run_dir = Path(run_dir)
     record = read_run_config(run_dir)
     checked = Protocol(",".join(terrains), runs, duration_s, seed, which, action).checked()

@@ -104,7 +104,7 @@ def load_policy(run_dir: str | Path, which: str = "best", action: str = "mean") 
 
 
 def load_sampling_policy(run_dir: str | Path, which: str = "latest") -> Callable:
-    """(obs, key) → a sampled action: the policy as it acted in training (benchmarks/policy_action.py)."""
+    """(obs, key) → a sampled action: the policy as it acted in training (docs/experiments/scripts/policy_action.py)."""
     state, _, _, network = load_run(run_dir, which)
     policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=False)
     return jax.jit(lambda obs, key: policy(obs, key)[0])

@@ -174,7 +174,7 @@ class Learner:
     def policy_params(self, state: TrainingState):
         return policy_params(state)
 
-    def _unroll(self, env_state, policy, key):
+    def unroll(self, env_state, policy, key):
         """unroll_length steps of every env; also the returns of episodes that ended."""
 
         def step(carry, step_key):
@@ -187,7 +187,7 @@ class Learner:
                 action=action,
                 reward=next_state.reward,
                 discount=1.0 - next_state.done,
-                next_observation=(),  # PPO reads only the last step's; `_collect` puts it back
+                next_observation=(),  # PPO reads only the last step's; `collect` puts it back
                 extras={"policy_extras": extras, "state_extras": {"truncation": next_state.info["truncation"]}},
             )
             ended = next_state.done
@@ -199,7 +199,7 @@ class Learner:
         (env_state, returns), (data, logged) = jax.lax.scan(step, (env_state[0], env_state[1]), keys)
         return (env_state, returns), data, logged
 
-    def _update(self, state: TrainingState, data: Transition, sgd_key: jax.Array):
+    def update(self, state: TrainingState, data: Transition, sgd_key: jax.Array):
         """PPO's SGD on one batch ([env, time] trajectories): epochs × minibatches of envs; then
         the observation statistics. Returns the new state (env steps and key not yet advanced) and
         each minibatch's losses."""
@@ -238,12 +238,12 @@ class Learner:
         normalizer = running_statistics.update(state.normalizer_params, data.observation)
         return state._replace(optimizer_state=optimizer_state, params=params, normalizer_params=normalizer), losses
 
-    def _collect(self, state: TrainingState, env_state, key: jax.Array):
-        """One batch with the current policy, as `_update` takes it: [env, time] trajectories.
+    def collect(self, state: TrainingState, env_state, key: jax.Array):
+        """One batch with the current policy, as `update` takes it: [env, time] trajectories.
         Of the next observations it keeps the last step's only ([env, 1, obs]), the one Brax's
         loss reads (its value bootstraps GAE): the update is the same to the bit, and each epoch
         shuffles half the data."""
-        env_state, data, logged = self._unroll(env_state, self.make_policy(self.policy_params(state)), key)
+        env_state, data, logged = self.unroll(env_state, self.make_policy(self.policy_params(state)), key)
         # [time, env] → [env, time]: each env's unroll is one trajectory for GAE.
         data = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), data)
         return env_state, data._replace(next_observation=env_state[0].obs[:, None]), logged
@@ -251,8 +251,8 @@ class Learner:
     def _iteration(self, state: TrainingState, env_state):
         config = self.config
         key, unroll_key, sgd_key = jax.random.split(state.key, 3)
-        env_state, data, logged = self._collect(state, env_state, unroll_key)
-        updated, losses = self._update(state, data, sgd_key)
+        env_state, data, logged = self.collect(state, env_state, unroll_key)
+        updated, losses = self.update(state, data, sgd_key)
         new_state = updated._replace(env_steps=state.env_steps + config.env_steps_per_iteration,
                                      iteration=state.iteration + 1, key=key)
         ended = jnp.sum(logged["ended"])

@@ -1,7 +1,7 @@
 """Where a policy's Cost of Transport goes: the CoT split by joint type (hip ab/adduction, hip
 flexion, knee, slide), on the evaluation protocol's rollout.
 
-Usage: python benchmarks/cot_by_joint.py RUN_DIR [RUN_DIR ...] [--terrain flat] [--runs 5]
+Usage: python docs/experiments/scripts/cot_by_joint.py RUN_DIR [RUN_DIR ...] [--terrain flat] [--runs 5]
 
 Each joint type's share is its positive mechanical power, Σ max(τ·q̇, 0) over its four joints,
 divided by M g v̄ exactly as the CoT (`evaluate/cot.py`), over the runs that stood (a run that fell
@@ -11,10 +11,13 @@ is left out); the shares add up to the CoT that `morphbench evaluate` reports fo
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
-from harness import checked_runs, run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, run  # noqa: E402
 from morphbench import robot_names as names
 from morphbench import rundir
 from morphbench.evaluate.cot import STANDARD_GRAVITY

@@ -5,16 +5,19 @@ a policy that often asks for ±1 wants joint targets the range does not give. Ru
 protocol's rollout (deterministic policy, the protocol's commands and spawn) and counts the
 share of action samples with |a| > 0.95, for every revolute joint type and the slides.
 
-    python benchmarks/action_saturation.py RUN_DIR [RUN_DIR ...] [--terrains flat,smooth_slope]
+    python docs/experiments/scripts/action_saturation.py RUN_DIR [RUN_DIR ...] [--terrains flat,smooth_slope]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
-from harness import checked_runs, run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, run  # noqa: E402
 from morphbench import robot_names as names
 from morphbench import rundir
 

@@ -2,7 +2,7 @@
 blinded: every scan point replaced by the point under the base, which is what a flat-trained policy
 saw on flat ground.
 
-Usage: python benchmarks/blind_scan.py RUN_DIR OUT_DIR [--runs 20] [--terrains smooth_slope]
+Usage: python docs/experiments/scripts/blind_scan.py RUN_DIR OUT_DIR [--runs 20] [--terrains smooth_slope]
 Writes OUT_DIR/seen and OUT_DIR/blind (copies of the run, each with its eval/), prints both.
 """
 
@@ -11,11 +11,13 @@ from __future__ import annotations
 import argparse
 import functools
 import shutil
+import sys
 from pathlib import Path
 
 import jax.numpy as jnp
-from harness import run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import run  # noqa: E402
 from morphbench import rundir
 from morphbench.terrain.scan import ScanGrid
 

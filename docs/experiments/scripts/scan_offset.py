@@ -2,7 +2,7 @@
 every scan reading shifted by the same delta, as if the ground under the whole scan were delta
 lower (positive) or higher (negative) than it is. The body's own joints still tell it the truth.
 
-    python benchmarks/scan_offset.py RUN_DIR [RUN_DIR ...] [--runs 8] [--deltas -0.02,-0.005,0,0.005,0.02,0.05]
+    python docs/experiments/scripts/scan_offset.py RUN_DIR [RUN_DIR ...] [--runs 8] [--deltas -0.02,-0.005,0,0.005,0.02,0.05]
 
 For each run directory and delta: runs fallen, mean time to the fall (or the 20 s end), the base's
 height over the first 5 s and the mean planar speed.
@@ -11,8 +11,11 @@ height over the first 5 s and the mean planar speed.
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-from harness import checked_runs, rollout_summary, run
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, rollout_summary, run  # noqa: E402
 from morphbench import rundir
 from morphbench.evaluate import protocol
 from morphbench.sweep.spec import parse_list

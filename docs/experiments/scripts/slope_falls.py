@@ -7,16 +7,19 @@ some on a 0.4 rad face), all on a face (walking downhill or uphill), or in a val
 pyramids (the base within 0.4 m of a tile border). Non-fallen runs give the reference: their mean
 commanded speed against the fallen runs'.
 
-    python benchmarks/slope_falls.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain smooth_slope]
+    python docs/experiments/scripts/slope_falls.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain smooth_slope]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from harness import checked_runs, run
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, run  # noqa: E402
 from morphbench import rundir
 from morphbench.evaluate import protocol
 from morphbench.train.policy import load_policy

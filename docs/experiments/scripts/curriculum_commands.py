@@ -9,13 +9,11 @@ tracker's displacement. This script draws the task's own commands (`LocomotionEn
 (resampling every 10 s), and prints the share promoted and demoted under both rules, for each
 heading share given.
 
-    python benchmarks/curriculum_commands.py            # heading shares 0 and 1
-    python benchmarks/curriculum_commands.py 0 0.5 1
+    python docs/experiments/scripts/curriculum_commands.py            # heading shares 0 and 1
+    python docs/experiments/scripts/curriculum_commands.py 0 0.5 1
 """
 
 from __future__ import annotations
-
-import sys
 
 import jax
 import jax.numpy as jnp

@@ -7,16 +7,19 @@ protocol's default) and with sampled actions as in training: mean forward speed 
 vx within a run. Then the evaluation protocol's rollout on one terrain (its commands, spawn and
 seed) by mode and by mean: falls, speed over commanded speed, CoT of the runs that stood.
 
-    python benchmarks/policy_action.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain flat]
+    python docs/experiments/scripts/policy_action.py RUN_DIR [RUN_DIR ...] [--runs 20] [--terrain flat]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
-from harness import checked_runs, run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, run  # noqa: E402
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.rundir import POLICY_ACTIONS

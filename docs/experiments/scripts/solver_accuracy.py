@@ -1,6 +1,6 @@
 """Are the task's solver settings accurate enough? A walking gait replayed against a reference.
 
-Usage: python benchmarks/solver_accuracy.py RUN_DIR [RUN_DIR ...] [--robots 8] [--seconds 5]
+Usage: python docs/experiments/scripts/solver_accuracy.py RUN_DIR [RUN_DIR ...] [--robots 8] [--seconds 5]
 
 For each trained run: its policy walks forward (0.5 m/s) on flat ground in the evaluation env
 (MuJoCo C, the task's settings: 5 ms steps, 4 solver and 8 line-search iterations, pyramidal
@@ -18,12 +18,15 @@ from __future__ import annotations
 import argparse
 import copy
 import platform
+import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
-from harness import checked_runs, run
 from mujoco import rollout
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, run  # noqa: E402
 from morphbench import rundir, validate
 from morphbench.evaluate.settings import MAX_WALK_ROBOTS
 

@@ -2,14 +2,17 @@
 evaluation), then the same with the run's observation noise back on, then with only the height
 scan's offset noise on, then with every noise but that offset.
 
-    python benchmarks/noise_dependence.py RUN_DIR [RUN_DIR ...] [--runs 8]
+    python docs/experiments/scripts/noise_dependence.py RUN_DIR [RUN_DIR ...] [--runs 8]
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-from harness import checked_runs, rollout_summary, run
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import checked_runs, rollout_summary, run  # noqa: E402
 from morphbench import rundir
 from morphbench.evaluate import protocol
 from morphbench.train.policy import load_policy

@@ -1,6 +1,6 @@
 """What a finer height field costs MuJoCo C on the stairs: contacts and physics steps per second.
 
-Usage: python benchmarks/hfield_resolution.py [--resolutions 0.1,0.05,0.025] [--kind stairs_up] [--bodies 150]
+Usage: python docs/experiments/scripts/hfield_resolution.py [--resolutions 0.1,0.05,0.025] [--kind stairs_up] [--bodies 150]
 
 For each grid spacing: the evaluation tiling of `--kind` built at that spacing (vertical risers need
 a fine grid: at 0.1 m each riser is a 0.1 m ramp), and `--bodies` free spheres of Spot's foot
@@ -12,12 +12,15 @@ the inverse square of the spacing, and the solver's work with it.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
-from harness import run
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from harness import run  # noqa: E402
 from morphbench.morphology import PLAIN_SPOT
 from morphbench.terrain.generators import TileGeometry
 from morphbench.terrain.maps import attach_to_spec, evaluation_map

@@ -1,6 +1,6 @@
 """What the robot model's IMU sensors would cost the task's physics, measured side by side.
 
-Usage: python benchmarks/scene_sensors.py [--envs 256,1024] [--strokes 0,0.15] [--terrains flat,curriculum]
+Usage: python docs/experiments/scripts/scene_sensors.py [--envs 256,1024] [--strokes 0,0.15] [--terrains flat,curriculum]
                                           [--iterations 20] [--repeats 7]
 
 The task's scene carries only the sensors the task reads; the robot model also has five base
@@ -16,14 +16,18 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
+from pathlib import Path
 
 import jax
 import mujoco
 import numpy as np
-from env_throughput import _replayed_physics_steps_per_s, env_steps_per_s
-from harness import run
 
 import morphbench
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
+from env_throughput import _replayed_physics_steps_per_s, env_steps_per_s  # noqa: E402
+from harness import run  # noqa: E402
 from morphbench.env.scene import build_task_model
 from morphbench.errors import MorphbenchError
 from morphbench.morphology import Morphology
