@@ -37,7 +37,7 @@ def test_no_module_imports_brax_own_ppo_training_loop():
     # brax 0.14.2's ppo.train calls jax.device_put_replicated, which jax 0.10 removed:
     # morphbench must drive PPO from Brax's pieces alone (morphbench/train/ppo.py).
     root = Path(__file__).resolve().parent.parent
-    sources = [p for folder in ("morphbench", "analysis", "benchmarks", "paper_figures")
+    sources = [p for folder in ("morphbench", "analysis", "benchmarks", "paper_figures", "docs/experiments/scripts")
                for p in (root / folder).rglob("*.py")]
     assert len(sources) > 40
     imported = set()
