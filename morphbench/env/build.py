@@ -39,17 +39,17 @@ def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
 
 
 def make_env(
-    stroke_m: float,
+    body: Morphology | float,
     terrain: str = "curriculum",
     backend: str = "auto",
     seed: int = 0,
     *,
-    morphology: Morphology | None = None,
     threads: int | None = None,
     robots: int | None = None,
     **overrides: Any,
 ) -> LocomotionEnv:
-    """The locomotion task for Spot with the given prismatic stroke.
+    """The locomotion task for a body: a `Morphology`, or a prismatic stroke in m (plain Spot's
+    other parameters).
 
     terrain: 'curriculum' (the paper's training map), a kind such as 'stairs_up' (a 5 × 5 tiling
     at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx', 'mujoco' or
@@ -58,9 +58,7 @@ def make_env(
     overrides: TaskConfig fields, dotted for sections (e.g. `**{"noise.enabled": False}`).
     """
     config = check_task(apply_overrides(TaskConfig(), overrides))
-    morphology = morphology or Morphology(stroke_m)
-    if morphology.stroke_m != stroke_m:
-        raise MorphbenchError("stroke_m and morphology.stroke_m disagree.")
+    morphology = body if isinstance(body, Morphology) else Morphology(body)
     terrain_map, curriculum = make_terrain(terrain, config)
     model_config = ModelConfig()
     model = build_task_model(morphology, terrain_map, model_config)

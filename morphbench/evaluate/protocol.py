@@ -68,7 +68,7 @@ def evaluation_env(body: Morphology | float, terrain: str, seed: int, task: tupl
     on `terrain` ('eval:KIND' or a training terrain), and its compiled functions (cached: compiling
     takes seconds)."""
     morphology = body if isinstance(body, Morphology) else Morphology(body)
-    env = make_env(morphology.stroke_m, terrain, "mujoco", seed=seed, morphology=morphology,
+    env = make_env(morphology, terrain, "mujoco", seed=seed,
                    **{**dict(task), "spawn_at_centre": spawn_at_centre, "terrain_seed": seed})
     return env, jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step)), jax.jit(jax.vmap(env.base_height_m))
 

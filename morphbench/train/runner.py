@@ -189,7 +189,7 @@ def train(
     def stage_env(warming_up: bool):
         terrain, overrides = ((config.warmup.terrain, config.warmup.task_overrides) if warming_up
                               else (config.terrain, config.task_overrides))
-        return make_env(morphology.stroke_m, terrain, backend, seed, morphology=morphology,
+        return make_env(morphology, terrain, backend, seed,
                         robots=config.ppo.num_envs, **dict(overrides))
 
     env = stage_env(warming_up=warmup_end > 0)
