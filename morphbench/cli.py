@@ -233,9 +233,6 @@ def _command_export(args: argparse.Namespace) -> None:
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     suffix = {"onnx": ".onnx", "numpy": ".npz"}[args.format]
     out = _checked_output_path(args.out, (suffix,), f"--format {args.format} --out")
-    interface = out.with_suffix(".json")
-    if interface.is_dir() or interface.is_symlink():
-        raise MorphbenchError(f"Cannot write {str(interface)!r} (the policy's interface): it is a folder or a link.")
     from morphbench.train.export import export_policy
 
     with rundir.hold(run_dir):  # not while the run trains: its checkpoint may be mid-write

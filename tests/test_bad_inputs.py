@@ -288,6 +288,13 @@ def _cases() -> list:
 
     add("train-set-twice", [*train, "--stroke", "0", "--set", "iterations=2", "--set", "iterations=3"])
 
+    add("export-interface-a-folder", ["export", "{w}/run", "--out", "{w}/p.onnx"], needs=("run",),
+        setup=lambda w: (w / "p.json").mkdir(), expect="(the policy's interface): it is a folder or a link")
+    for name in ("shipped:nope", "shipped:quick/0-s9", "shipped:quick"):
+        add(f"walk-{name}", ["walk", name], expect="shipped")
+    add("play-compare-not-a-run", ["play", "{w}/run", "--terrain", "flat", "--snapshots", "{w}/s.png",
+                                   "--compare", "{w}/elsewhere"], needs=("run",))
+
     # evaluate, play, walk, export on damaged runs and bad values
     for command, extra in (("evaluate", []), ("play", ["--terrain", "flat", "--out", "{w}/v.mp4"]), ("walk", []),
                            ("export", ["--out", "{w}/p.onnx"])):

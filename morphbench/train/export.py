@@ -243,6 +243,8 @@ def export_policy(run_dir: str | Path, out_path: str | Path, fmt: str = "onnx", 
     if out_path.resolve() == interface_path.resolve():
         raise MorphbenchError(f"The policy file {str(out_path)!r} cannot end in {INTERFACE_SUFFIX}: "
                               f"its interface is written there.")
+    if interface_path.is_dir() or interface_path.is_symlink():
+        raise MorphbenchError(f"Cannot write {str(interface_path)!r} (the policy's interface): it is a folder or a link.")
     arrays = policy_arrays(run_dir, which)
     interface = {**policy_interface(run_dir, which, action), "format": fmt}
     if fmt == "numpy":
