@@ -149,9 +149,11 @@ def _checked_run_dir(text: str, which: str) -> Path:
     from morphbench import rundir, shipped
 
     if shipped.is_shipped(text):
-        if shipped.parse(text)[1] is None:
+        study, run = shipped.parse(text)
+        if run is None:
+            runs = shipped.study_record(study)["runs"]
             raise MorphbenchError(f"{text!r} is a shipped study; name one of its runs: "
-                                  f"{', '.join(f'{text}/{run}' for run in shipped.study_record(shipped.parse(text)[0])['runs'])}.")
+                                  f"{', '.join(f'{text}/{name}' for name in runs)}.")
         text = str(shipped.materialize(text))
     run_dir = Path(text)
     rundir.read_record(run_dir)

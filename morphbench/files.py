@@ -41,6 +41,12 @@ def remove_stale_temporaries(folder: str | os.PathLike, names: tuple[str, ...] |
                 stale.unlink(missing_ok=True)
 
 
+def _make_temporary(target: Path) -> tuple[int, str]:
+    """An open temporary beside `target`, named so that `temporary_pattern` finds it."""
+    return tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem[:TEMPORARY_STEM_CHARS]}.",
+                            suffix=_temporary_suffix(target))
+
+
 def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> None:
     """Call write(temporary_path) in the target's folder, then rename it onto path.
 
@@ -49,8 +55,7 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> 
     """
     target = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem[:TEMPORARY_STEM_CHARS]}.",
-                                   suffix=_temporary_suffix(target))
+        fd, tmp = _make_temporary(target)
     except OSError as error:
         raise MorphbenchError(f"Cannot write {str(target)!r}: {error.strerror or error}.") from None
     os.close(fd)
@@ -74,8 +79,7 @@ def write_texts_together(texts: dict[Path, str]) -> None:
     temporaries = {}
     try:
         for target, text in texts.items():
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem[:TEMPORARY_STEM_CHARS]}.",
-                                       suffix=_temporary_suffix(target))
+            fd, tmp = _make_temporary(target)
             temporaries[target] = Path(tmp)
             with os.fdopen(fd, "w") as handle:
                 handle.write(text)

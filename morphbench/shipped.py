@@ -67,10 +67,9 @@ def check_study(study: str) -> None:
 def parse(text: str) -> tuple[str, str | None]:
     """'shipped:quick/0-s0' → ('quick', '0-s0'); 'shipped:quick' → ('quick', None)."""
     study, _, run = str(text).removeprefix(PREFIX).partition("/")
-    check_study(study)
-    if run and run not in study_record(study)["runs"]:
-        raise MorphbenchError(f"The shipped study {study!r} has no run {run!r}; it has "
-                              f"{', '.join(study_record(study)['runs'])}.")
+    runs = study_record(study)["runs"]  # checks the study
+    if run and run not in runs:
+        raise MorphbenchError(f"The shipped study {study!r} has no run {run!r}; it has {', '.join(runs)}.")
     return study, run or None
 
 

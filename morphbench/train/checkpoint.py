@@ -57,6 +57,14 @@ def holds_policy_only(path: str | Path) -> bool:
         return False
 
 
+def refuse_policy_only(path: str | Path) -> None:
+    """Training needs the whole state: a policy checkpoint (a shipped policy) is one sentence."""
+    if holds_policy_only(path):
+        raise MorphbenchError(f"{str(path)!r} holds a policy only (no value network or optimiser state, as the "
+                              f"shipped policies): it can be evaluated, walked, played and exported, not trained "
+                              f"on or resumed.")
+
+
 def load_acting_state(path: str | Path, template):
     """A training state to act with: the whole of a training checkpoint, or a policy checkpoint's
     statistics and policy with the rest (value network, optimiser) as in `template`."""

@@ -55,10 +55,7 @@ def load_run(run_dir: str | Path, which: str):
 
 def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
     """The whole training state, to train on: a policy checkpoint (a shipped policy) is refused."""
-    path = rundir.checkpoint_path(run_dir, which)
-    if checkpoint.holds_policy_only(path):
-        raise MorphbenchError(f"{str(path)!r} holds a policy only (no value network or optimiser state, as the "
-                              f"shipped policies): it can be evaluated, walked, played and exported, not trained on.")
+    checkpoint.refuse_policy_only(rundir.checkpoint_path(run_dir, which))
     state, record, _, _ = load_run(run_dir, which)
     return state, record
 

@@ -206,9 +206,7 @@ def train(
     state = learner.init(seed)
     resuming = resume and (checkpoints / LATEST).exists()
     if resuming:
-        if checkpoint.holds_policy_only(checkpoints / LATEST):
-            raise MorphbenchError(f"{str(run_dir)!r} holds a policy only (a shipped policy: no value network or "
-                                  f"optimiser state); it cannot be resumed.")
+        checkpoint.refuse_policy_only(checkpoints / LATEST)
         state = checkpoint.load(checkpoints / LATEST, state)
     elif init_from is not None:
         # Weights and observation statistics carry over; optimiser, step count and key start afresh.
