@@ -118,14 +118,15 @@ def crossed_level_table(ladder: pd.DataFrame, summary: pd.DataFrame, by: str = "
     return pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
 
 
-def crossed_level_markdown(table: pd.DataFrame, highest: pd.DataFrame, by: str = "stroke_m") -> str:
-    """The crossed-level Table II as Markdown, the paper's numbers (at its own difficulty) beside it."""
+def crossed_level_display(table: pd.DataFrame, highest: pd.DataFrame, by: str = "stroke_m") -> pd.DataFrame:
+    """The crossed-level Table II as text cells, one row per terrain, the paper's numbers (at its own
+    difficulty) beside it: what the Markdown file and the report's page both show."""
     values = sorted(set(table[by])) if not table.empty else []
     header = ["Terrain", "level (difficulty)", *[body_label(by, v) for v in values]]
     paper = by == "stroke_m"
     if paper:
         header += ["paper w/o", "paper w/"]
-    lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    rows = []
     for row in highest.itertuples():
         cells = [terrain_label(row.terrain)]
         if math.isnan(row.highest_all_bodies):
@@ -138,12 +139,22 @@ def crossed_level_markdown(table: pd.DataFrame, highest: pd.DataFrame, by: str =
                       for v in values]
         if paper:
             cells += [f"{number:.2f}" for number in cot_analysis.PAPER_TABLE2.get(row.terrain, (math.nan,) * 2)]
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Cost of Transport at the highest ladder level that every body crosses (at most "
-              f"{CROSSED_MAX_FALL_SHARE:.0%} of runs fallen, at least {CROSSED_MIN_SPEED_RATIO:.0%} of the commanded "
-              "speed), mean ± half-width of the 95% interval over the runs that stood. The paper's numbers are at "
-              "its own, hardest difficulty: they are beside these for direction, not for value."]
-    return "\n".join(lines) + "\n"
+        rows.append(cells)
+    return pd.DataFrame(rows, columns=header)
+
+
+CROSSED_LEVEL_NOTE = (
+    "Cost of Transport at the highest ladder level that every body crosses (at most "
+    f"{CROSSED_MAX_FALL_SHARE:.0%} of runs fallen, at least {CROSSED_MIN_SPEED_RATIO:.0%} of the commanded "
+    "speed), mean ± half-width of the 95% interval over the runs that stood. The paper's numbers are at "
+    "its own, hardest difficulty: they are beside these for direction, not for value.")
+
+
+def crossed_level_markdown(table: pd.DataFrame, highest: pd.DataFrame, by: str = "stroke_m") -> str:
+    display = crossed_level_display(table, highest, by)
+    lines = ["| " + " | ".join(display.columns) + " |", "|---" * len(display.columns) + "|"]
+    lines += ["| " + " | ".join(cells) + " |" for cells in display.itertuples(index=False)]
+    return "\n".join([*lines, "", CROSSED_LEVEL_NOTE]) + "\n"
 
 
 def plot_ladder(summary: pd.DataFrame, paired: pd.DataFrame, by: str = "stroke_m"):

@@ -352,33 +352,33 @@ def test_every_paper_figure_script_writes_its_artefact(synthetic_report):
 
 def test_speed_summary_and_the_standing_warning():
     from morphbench.analysis.tracking import speed_summary
-    from morphbench.report import _speed_check
+    from morphbench.report.checks import speed_check
 
     speeds = speed_summary(synthetic_tracking()).set_index("stroke_m")
     assert speeds.loc[0.0, "commanded_speed_mps"] == pytest.approx(0.5)
     assert speeds.loc[0.0, "measured_speed_mps"] == pytest.approx(math.hypot(0.6, 0.1))
     assert speeds.loc[0.15, "ratio"] == pytest.approx(math.hypot(0.3, 0.2) / 0.5)
-    assert "barely move" not in _speed_check(synthetic_tracking())
+    assert "barely move" not in speed_check(synthetic_tracking())
     standing = synthetic_tracking().assign(vx=0.01, vy=0.0)
-    assert "barely move" in _speed_check(standing) and "0 m seed 0: 0.01 m/s of 0.50 m/s" in _speed_check(standing)
+    assert "barely move" in speed_check(standing) and "0 m seed 0: 0.01 m/s of 0.50 m/s" in speed_check(standing)
     # Walking on average but not on one terrain: that terrain is named, with each slow body.
     tracking = synthetic_tracking()
     slow = (tracking["terrain"] == "wavy") & (tracking["stroke_m"] == 0.15)
     tracking.loc[slow, ["vx", "vy"]] = 0.05, 0.0
     by_terrain = speed_summary(tracking, per_terrain=True).set_index(["terrain", "stroke_m"])
     assert by_terrain.loc[("wavy", 0.15), "ratio"] == pytest.approx(0.1)
-    check = _speed_check(tracking)
+    check = speed_check(tracking)
     assert "On some terrains the policies barely move" in check and "Wavy: 0.15 m seed 0 at 10%" in check
     assert "Flat" not in check.split("barely move")[-1].split("</div>")[0]
 
 
 def test_terrains_where_policies_fall_are_named():
-    from morphbench.report import _fall_check
+    from morphbench.report.checks import fall_check
 
     cot = synthetic_cot()
-    assert "fall" not in _fall_check(cot.assign(fell=False))
+    assert "fall" not in fall_check(cot.assign(fell=False))
     cot["fell"] = (cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.15)
-    check = _fall_check(cot)
+    check = fall_check(cot)
     runs = int(((cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.15) & (cot["seed"] == 0)).sum())
     assert "On some terrains the policies fall" in check and f"StairsUp: 0.15 m seed 0 fell in {runs} of {runs}" in check
     assert "Flat" not in check and "0 m seed" not in check
@@ -387,7 +387,7 @@ def test_terrains_where_policies_fall_are_named():
 def test_one_standing_seed_is_named_though_the_other_walks():
     """Averaged over seeds, a walking seed would hide a standing one (the quick preset's seed 1 stood)."""
     from morphbench.analysis.tracking import speed_summary
-    from morphbench.report import _speed_check
+    from morphbench.report.checks import speed_check
 
     walking = synthetic_tracking()
     standing = synthetic_tracking().assign(seed=1)
@@ -397,7 +397,7 @@ def test_one_standing_seed_is_named_though_the_other_walks():
     assert pooled.loc[0.0, "ratio"] > 0.25  # the seed-pooled mean walks ...
     per_seed = speed_summary(tracking, per_seed=True).set_index(["stroke_m", "seed"])
     assert per_seed.loc[(0.0, 1), "ratio"] == pytest.approx(0.04)  # ... one seed does not
-    check = _speed_check(tracking)
+    check = speed_check(tracking)
     assert "Some policies barely move" in check and "0 m seed 1: 0.02 m/s of 0.50 m/s" in check
     table = check.split("<h2>Speed: measured over commanded</h2>")[1]
     header = re.findall(r"<th>([^<]*)</th>", table.split("</thead>")[0])
@@ -409,13 +409,13 @@ def test_one_standing_seed_is_named_though_the_other_walks():
 
 
 def test_knee_torque_table_per_terrain_and_body():
-    from morphbench.report import _knee_table
+    from morphbench.report.checks import knee_table
 
     cot = synthetic_cot().assign(knee_over_limit_share=0.0, knee_peak_over_limit=0.5)
     heavy = (cot["terrain"] == "stairs_up") & (cot["stroke_m"] == 0.0)
     cot.loc[heavy, "knee_over_limit_share"] = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06]
     cot.loc[heavy, "knee_peak_over_limit"] = [1.1, 1.2, 1.3, 1.4, 1.5, 1.9]
-    table = _knee_table(cot)
+    table = knee_table(cot)
     rows = [re.findall(r"<t[hd]>([^<]*)</t[hd]>", row) for row in table.split("<tbody>")[1].split("</tr>")[:-1]]
     assert rows == [["StairsUp", "3.5% (peak 1.90×)", "0.0% (peak 0.50×)"],
                     ["Flat", "0.0% (peak 0.50×)", "0.0% (peak 0.50×)"]]
@@ -423,12 +423,12 @@ def test_knee_torque_table_per_terrain_and_body():
 
 def test_the_speed_table_shows_falls_next_to_speeds():
     """A run's speed counts until it fell: a policy that races downhill and falls looks fast alone."""
-    from morphbench.report import _speed_check
+    from morphbench.report.checks import speed_check
 
     one_seed = pd.concat([synthetic_tracking(), synthetic_tracking().assign(terrain="stairs_up")], ignore_index=True)
     tracking = pd.concat([one_seed, one_seed.assign(seed=1)], ignore_index=True)
     cot = synthetic_cot()
-    table = _speed_check(tracking, cot=cot).split("<h2>Speed: measured over commanded</h2>")[1]
+    table = speed_check(tracking, cot=cot).split("<h2>Speed: measured over commanded</h2>")[1]
     rows = {row[0]: row[1:] for row in (re.findall(r"<t[hd]>([^<]*)</t[hd]>", r)
                                         for r in table.split("<tbody>")[1].split("</tr>")[:-1])}
     ratio = f"{math.hypot(0.6, 0.1) / 0.5:.0%}"
