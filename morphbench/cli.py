@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import ast
+import dataclasses
+import functools
+import inspect
 import os
 import sys
+import textwrap
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -59,15 +64,6 @@ _BODY_HELP = {
     "slide_armature_kg": "reflected inertia of each slide's drive (MuJoCo armature) in kg, used when stroke > 0 "
                          "(default {default:g})",
 }
-
-
-def _add_body_arguments(parser: argparse.ArgumentParser, stroke_help: str) -> None:
-    parser.add_argument("--stroke", dest="stroke_m", required=True, metavar="M", help=stroke_help)
-    for axis in AXES.values():
-        if axis.field != "stroke_m":
-            default = getattr(PLAIN_SPOT, axis.field)
-            parser.add_argument(axis.flag, dest=axis.field, default=f"{default:g}", metavar=axis.unit.upper(),
-                                help=_BODY_HELP[axis.field].format(default=default))
 
 
 def _checked_output_path(text: str | None, suffixes: tuple[str, ...], what: str) -> Path | None:
@@ -212,12 +208,6 @@ def _command_play(args: argparse.Namespace) -> None:
         print(f"wrote {snapshots}")
 
 
-def _add_policy_action(command: argparse.ArgumentParser) -> None:
-    command.add_argument("--policy-action", default=Protocol.action, choices=rundir.POLICY_ACTIONS,
-                         help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before "
-                              f"the squash, Brax's mode (default {Protocol.action})")
-
-
 def _command_walk(args: argparse.Namespace) -> int:
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     robots = validate.count(args.robots, "number of robots", 1, MAX_WALK_ROBOTS)
@@ -317,201 +307,232 @@ def _command_report(args: argparse.Namespace) -> None:
     print(f"wrote {index}")
 
 
+# --- the commands' arguments, each declared once ---------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class Arg:
+    """One argument: argparse's flags and options; `exclusive` names a required either-or group."""
+    flags: tuple[str, ...]
+    options: Mapping[str, Any]
+    exclusive: str | None = None
+
+
+def arg(*flags: str, exclusive: str | None = None, **options: Any) -> Arg:
+    return Arg(flags, options, exclusive)
+
+
+@dataclasses.dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    description: str
+    handler: Callable[[argparse.Namespace], int | None]
+    args: tuple[Arg, ...]
+    starts_jax: bool = False
+    """JAX_PLATFORMS is tried before it runs (a sweep starts JAX in its workers)."""
+
+
+@functools.lru_cache(maxsize=None)
+def field_docs(config: type) -> dict[str, str]:
+    """A config dataclass's attribute docstrings (the string under each field), for help texts."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(config)))
+    body = tree.body[0].body
+    docs = {}
+    for field, after in zip(body, body[1:]):
+        if (isinstance(field, ast.AnnAssign) and isinstance(after, ast.Expr)
+                and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str)):
+            docs[field.target.id] = " ".join(after.value.value.split())
+    return docs
+
+
+def _protocol_help(field: str, default: object) -> str:
+    text = field_docs(Protocol)[field].rstrip(".")
+    return f"{text[0].lower()}{text[1:]} (default {default})"
+
+
 RUN_DIR_HELP = ("a directory written by morphbench train, or a shipped policy: shipped:quick/0-s0 or "
                 "shipped:quick/0.15-s0 (the README's, copied to results/shipped/quick/ on first use)")
+RUN_DIR = arg("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
+POLICY_ACTION = arg("--policy-action", default=Protocol.action, choices=rundir.POLICY_ACTIONS,
+                    help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before the "
+                         f"squash, Brax's mode (default {Protocol.action})")
+BACKEND_HELP = "auto (MJX on a GPU, else MuJoCo C), mjx, mujoco or warp (MuJoCo Warp)"
+SET_EXAMPLES = "iterations=20, ppo.num_envs=256, task.noise.enabled=false"
+
+
+def checkpoint(default: str = "latest", note: str = "") -> Arg:
+    return arg("--checkpoint", default=default, choices=rundir.CHECKPOINT_NAMES,
+               help=f"which policy (default {default}{note})")
+
+
+def seed(default: object, what: str, metavar: str = "N") -> Arg:
+    return arg("--seed", default=str(default), metavar=metavar, help=f"{what} (default {default})")
+
+
+def body(stroke_help: str) -> tuple[Arg, ...]:
+    """--stroke and one flag per other body parameter (`morphology.AXES`)."""
+    others = tuple(arg(axis.flag, dest=axis.field, default=f"{getattr(PLAIN_SPOT, axis.field):g}",
+                       metavar=axis.unit.upper(), help=_BODY_HELP[axis.field].format(
+                           default=getattr(PLAIN_SPOT, axis.field)))
+                   for axis in AXES.values() if axis.field != "stroke_m")
+    return (arg("--stroke", dest="stroke_m", required=True, metavar="M", help=stroke_help), *others)
+
+
+def _sweep_axes() -> tuple[Arg, ...]:
+    flags = [arg(AXES["stroke_m"].sweep_flag, metavar="M1,M2", help="prismatic strokes in metres, e.g. 0,0.15")]
+    for axis in AXES.values():
+        if axis.field != "stroke_m":
+            unit = axis.unit.upper()
+            flags.append(arg(axis.sweep_flag, dest=axis.sweep_key, metavar=f"{unit}1,{unit}2",
+                             help=f"{axis.words} values in {axis.unit} (default {getattr(PLAIN_SPOT, axis.field):g}); "
+                                  f"a sweep varies the stroke or one other body parameter"))
+    return tuple(flags)
+
+
+PROTOCOL = Protocol()
+
+COMMANDS = (
+    Command("model", "write the URDF and MJCF of one Spot variant and print its summary",
+            "Generate one Spot variant from the xacro templates: writes <name>.urdf and <name>.xml (a complete "
+            "MuJoCo scene with a 'home' keyframe) into --out, then prints the actuated joints, total mass, standing "
+            "base height, leg reach and prismatic range.",
+            _command_model,
+            (*body(f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}; 0 means plain Spot (12 joints)"),
+             arg("--out", required=True, metavar="DIR", help="folder to write the two files into"))),
+    Command("terrain", "generate one terrain tile, print its statistics, save it or draw it",
+            "Generate one 8 m × 8 m terrain tile of KIND, at a difficulty level (1-12, the paper's training ranges) "
+            "or at the paper's evaluation parameters.",
+            _command_terrain,
+            (arg("kind", metavar="KIND", help="one of: " + ", ".join(ALL_KINDS)),
+             arg("--level", exclusive="which", metavar="L", help="difficulty level, 1 (easiest) to 12 (hardest)"),
+             arg("--eval", exclusive="which", action="store_true", help="use the paper's evaluation parameters"),
+             seed(0, "random seed", metavar="S"),
+             arg("--resolution", default=None, metavar="M",
+                 help="grid spacing in metres (default: 0.1, and for the evaluation stairs 0.025)"),
+             arg("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)"),
+             arg("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)"))),
+    Command("train", "train one Spot variant with the PPO recipe; resumable",
+            "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick (sized for a 2-core "
+            "CPU), smoke (a few iterations, for tests). Writes config.json, model/, metrics.csv, tensorboard/ and "
+            "checkpoints/ into --out.",
+            _command_train,
+            (*body(f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}"),
+             arg("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)"),
+             seed(0, "seed of networks, envs and randomisation"),
+             arg("--out", required=True, metavar="RUN_DIR", help="the run directory"),
+             arg("--backend", default="auto", metavar="B", help=BACKEND_HELP),
+             arg("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz"),
+             arg("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
+                 "statistics (same body and networks), e.g. slopes after flat ground"),
+             arg("--set", action="append", default=[], metavar="KEY=VALUE",
+                 help=f"change a setting: {SET_EXAMPLES} (repeatable)")),
+            starts_jax=True),
+    Command("evaluate", "run the paper's Cost of Transport protocol on a trained run",
+            "The paper's evaluation: on a 5 × 5 tiling of each terrain, the robot starts at the centre, follows one "
+            "random command for the first half and another for the second, with no noise or pushes and the "
+            "deterministic policy. Writes RUN_DIR/eval/cot.csv and eval/tracking.parquet.",
+            _command_evaluate,
+            (RUN_DIR,
+             arg("--terrains", default=PROTOCOL.terrains, metavar="K1,K2",
+                 help=_protocol_help("terrains", PROTOCOL.terrains)),
+             arg("--runs", default=str(PROTOCOL.runs), metavar="N", help=_protocol_help("runs", PROTOCOL.runs)),
+             arg("--duration", default=f"{PROTOCOL.duration_s:g}", metavar="S",
+                 help=_protocol_help("duration_s", f"{PROTOCOL.duration_s:g}")),
+             seed(PROTOCOL.seed, "seed of commands, headings and terrains"),
+             checkpoint(PROTOCOL.checkpoint),
+             arg("--levels", default=None, metavar="L1,L2",
+                 help="the difficulty ladder instead: the training families (or --terrains among them) at these "
+                      "levels 1-12, e.g. 2,4,6,8,10,12; writes RUN_DIR/eval/ladder.csv"),
+             POLICY_ACTION),
+            starts_jax=True),
+    Command("play", "render a trained policy to a video and/or a strip of snapshots",
+            "Render run 0 of the evaluation protocol on one terrain with MuJoCo's offscreen renderer.",
+            _command_play,
+            (RUN_DIR,
+             arg("--terrain", required=True, metavar="KIND", help="one evaluation terrain"),
+             arg("--out", metavar="VIDEO.mp4", help="write an MP4 video"),
+             arg("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)"),
+             arg("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "
+                 "the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)"),
+             arg("--duration", default="10", metavar="S", help="seconds to render (default 10)"),
+             seed(0, "seed of the commands"),
+             checkpoint()),
+            starts_jax=True),
+    Command("walk", "the walking benchmark: forward, sideways and turning on flat ground",
+            "Does the policy walk? 32 robots on flat ground, the deterministic policy, commanded forward 0.5 m/s, "
+            "sideways 0.3 m/s and yaw 0.5 rad/s in turn for 10 s each: distance along each command, RMS velocity "
+            "error after the first second, falls. Writes RUN_DIR/walk.json; exits 1 when the quick preset's targets "
+            "are not met.",
+            _command_walk,
+            (RUN_DIR,
+             arg("--robots", default=str(WALK_ROBOTS), metavar="N", help=f"robots per command (default {WALK_ROBOTS})"),
+             seed(WALK_SEED, "seed of spawn points and headings"),
+             checkpoint(),
+             POLICY_ACTION),
+            starts_jax=True),
+    Command("export", "write a trained policy as ONNX (or NumPy) with a JSON that says how to drive the robot with it",
+            "Export the deterministic policy, observation normaliser folded in: --format onnx writes a graph from "
+            "observation [batch, size] to action [batch, joints] in [-1, 1] and joint_target (the position "
+            "actuators' targets); --format numpy writes the weights for morphbench's NumpyPolicy. Beside it, OUT "
+            "with .json: the observation's parts and scales, the height scan's points, the joints in order, home "
+            "pose, action scale, target limits, control period and body. ONNX needs pip install "
+            "'morphbench[export]'.",
+            _command_export,
+            (RUN_DIR,
+             arg("--format", default="onnx", choices=("onnx", "numpy"), help="onnx (default) or numpy"),
+             arg("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy"),
+             checkpoint(note=", as evaluate"),
+             POLICY_ACTION),
+            starts_jax=True),
+    Command("sweep", "train and evaluate every (stroke, seed) of a sweep; rerun to resume",
+            "Train every stroke × seed with one recipe, then evaluate each with one protocol. Each run lives in "
+            "DIR/runs/<stroke>-s<seed>/; DIR/sweep.toml records what was asked and DIR/status.csv where every run "
+            "stands. Rerunning the same command skips finished runs, resumes interrupted ones from their checkpoint "
+            "and retries failed ones; `morphbench sweep --out DIR` alone resumes the sweep in DIR.",
+            _command_sweep,
+            (arg("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml"),
+             *_sweep_axes(),
+             arg("--seeds", metavar="S1,S2", help="training seeds (default 0)"),
+             arg("--preset", choices=PRESETS, help="the recipe's size (default quick)"),
+             arg("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)"),
+             arg("--terrains", metavar="K1,K2", help="evaluation terrains (default all)"),
+             arg("--eval-runs", metavar="N", help=f"evaluation runs per terrain (default {PROTOCOL.runs})"),
+             arg("--eval-duration", metavar="S", help=f"seconds per evaluation run (default {PROTOCOL.duration_s:g})"),
+             arg("--backend", metavar="B", help=BACKEND_HELP.replace("auto (", "auto (default: ")),
+             arg("--out", required=True, metavar="DIR", help="the sweep directory"),
+             arg("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)"),
+             arg("--executor", default="local", choices=("local", "ray"),
+                 help="local child processes (default) or Ray tasks (RAY_ADDRESS or a local Ray)")),
+            starts_jax=True),
+    Command("report", "figures, the CoT table and an index.html page from a sweep directory",
+            "Read every run of a sweep (finished or not) and write DIR/report/: the paper's figures as PNG and PDF, "
+            "the CoT table as CSV, Markdown and LaTeX, paired comparisons against stroke 0, the CoT-vs-stroke curves "
+            "and index.html. Runs trained with different recipes are refused.",
+            _command_report,
+            (arg("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: the "
+                 "README's policies, copied to results/shipped/quick/, evaluated and walked there first"),
+             arg("--allow-mixed-recipes", action="store_true",
+                 help="compare runs even if their recipe hashes differ (the page says so)"))),
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="morphbench",
-        description="Morphology-comparison studies for legged locomotion (Spot with extensible feet).",
-    )
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    commands.required = True
-
-    model = commands.add_parser(
-        "model",
-        help="write the URDF and MJCF of one Spot variant and print its summary",
-        description=(
-            "Generate one Spot variant from the xacro templates: writes <name>.urdf and <name>.xml "
-            "(a complete MuJoCo scene with a 'home' keyframe) into --out, then prints the actuated "
-            "joints, total mass, standing base height, leg reach and prismatic range."
-        ),
-    )
-    _add_body_arguments(model, f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}; 0 means plain Spot (12 joints)")
-    model.add_argument("--out", required=True, metavar="DIR", help="folder to write the two files into")
-    model.set_defaults(handler=_command_model)
-
-    terrain = commands.add_parser(
-        "terrain",
-        help="generate one terrain tile, print its statistics, save it or draw it",
-        description=(
-            "Generate one 8 m × 8 m terrain tile of KIND, at a difficulty level (1-12, the paper's "
-            "training ranges) or at the paper's evaluation parameters."
-        ),
-    )
-    terrain.add_argument("kind", metavar="KIND", help="one of: " + ", ".join(ALL_KINDS))
-    which = terrain.add_mutually_exclusive_group(required=True)
-    which.add_argument("--level", metavar="L", help="difficulty level, 1 (easiest) to 12 (hardest)")
-    which.add_argument("--eval", action="store_true", help="use the paper's evaluation parameters")
-    terrain.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
-    terrain.add_argument("--resolution", default=None, metavar="M",
-                         help="grid spacing in metres (default: 0.1, and for the evaluation stairs 0.025)")
-    terrain.add_argument("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)")
-    terrain.add_argument("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)")
-    terrain.set_defaults(handler=_command_terrain)
-
-    train = commands.add_parser(
-        "train",
-        help="train one Spot variant with the PPO recipe; resumable",
-        description=(
-            "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick "
-            "(sized for a 2-core CPU), smoke (about two minutes, for tests). Writes config.json, "
-            "model/, metrics.csv, tensorboard/ and checkpoints/ into --out."
-        ),
-    )
-    _add_body_arguments(train, f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}")
-    train.add_argument("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)")
-    train.add_argument("--seed", default="0", metavar="N", help="seed of networks, envs and randomisation (default 0)")
-    train.add_argument("--out", required=True, metavar="RUN_DIR", help="the run directory")
-    train.add_argument("--backend", default="auto", metavar="B", help="auto (MJX on a GPU, else MuJoCo C), mjx, mujoco or warp (MuJoCo Warp)")
-    train.add_argument("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz")
-    train.add_argument("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
-                       "statistics (same body and networks), e.g. slopes after flat ground")
-    train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                       help="change a setting: iterations=20, ppo.num_envs=256, task.noise.enabled=false (repeatable)")
-    train.set_defaults(handler=_command_train)
-
-    evaluate = commands.add_parser(
-        "evaluate",
-        help="run the paper's Cost of Transport protocol on a trained run",
-        description=(
-            "The paper's evaluation: on a 5 × 5 tiling of each terrain, the robot starts at the centre, "
-            "follows one random command for the first half and another for the second, with no noise or "
-            "pushes and the deterministic policy. Writes RUN_DIR/eval/cot.csv and eval/tracking.parquet."
-        ),
-    )
-    evaluate.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
-    protocol = Protocol()
-    evaluate.add_argument("--terrains", default=protocol.terrains, metavar="K1,K2",
-                          help=f"'all' or a comma list of terrains (default {protocol.terrains})")
-    evaluate.add_argument("--runs", default=str(protocol.runs), metavar="N", help=f"runs per terrain (default {protocol.runs})")
-    evaluate.add_argument("--duration", default=f"{protocol.duration_s:g}", metavar="S",
-                          help=f"seconds per run (default {protocol.duration_s:g})")
-    evaluate.add_argument("--seed", default=str(protocol.seed), metavar="N",
-                          help=f"seed of commands, headings and terrains (default {protocol.seed})")
-    evaluate.add_argument("--checkpoint", default=protocol.checkpoint, choices=rundir.CHECKPOINT_NAMES,
-                          help=f"which policy (default {protocol.checkpoint})")
-    evaluate.add_argument("--levels", default=None, metavar="L1,L2",
-                          help="the difficulty ladder instead: the training families (or --terrains among them) "
-                               "at these levels 1-12, e.g. 2,4,6,8,10,12; writes RUN_DIR/eval/ladder.csv")
-    _add_policy_action(evaluate)
-    evaluate.set_defaults(handler=_command_evaluate)
-
-    play = commands.add_parser(
-        "play",
-        help="render a trained policy to a video and/or a strip of snapshots",
-        description="Render run 0 of the evaluation protocol on one terrain with MuJoCo's offscreen renderer.",
-    )
-    play.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
-    play.add_argument("--terrain", required=True, metavar="KIND", help="one evaluation terrain")
-    play.add_argument("--out", metavar="VIDEO.mp4", help="write an MP4 video")
-    play.add_argument("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)")
-    play.add_argument("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, "
-                      "drawn to the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)")
-    play.add_argument("--duration", default="10", metavar="S", help="seconds to render (default 10)")
-    play.add_argument("--seed", default="0", metavar="N", help="seed of the commands (default 0)")
-    play.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")
-    play.set_defaults(handler=_command_play)
-
-    walk = commands.add_parser(
-        "walk",
-        help="the walking benchmark: forward, sideways and turning on flat ground",
-        description=(
-            "Does the policy walk? 32 robots on flat ground, the deterministic policy, commanded forward "
-            "0.5 m/s, sideways 0.3 m/s and yaw 0.5 rad/s in turn for 10 s each: distance along each "
-            "command, RMS velocity error after the first second, falls. Writes RUN_DIR/walk.json; "
-            "exits 1 when the quick preset's targets are not met."
-        ),
-    )
-    walk.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
-    walk.add_argument("--robots", default=str(WALK_ROBOTS), metavar="N", help=f"robots per command (default {WALK_ROBOTS})")
-    walk.add_argument("--seed", default=str(WALK_SEED), metavar="N",
-                      help=f"seed of spawn points and headings (default {WALK_SEED})")
-    walk.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES, help="which policy (default latest)")
-    _add_policy_action(walk)
-    walk.set_defaults(handler=_command_walk)
-
-    export = commands.add_parser(
-        "export",
-        help="write a trained policy as ONNX (or NumPy) with a JSON that says how to drive the robot with it",
-        description=(
-            "Export the deterministic policy, observation normaliser folded in: --format onnx writes a graph "
-            "from observation [batch, size] to action [batch, joints] in [-1, 1] and joint_target (the "
-            "position actuators' targets); --format numpy writes the weights for morphbench's NumpyPolicy. "
-            "Beside it, OUT with .json: the observation's parts and scales, the height scan's points, the "
-            "joints in order, home pose, action scale, target limits, control period and body. ONNX needs "
-            "pip install 'morphbench[export]'."
-        ),
-    )
-    export.add_argument("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
-    export.add_argument("--format", default="onnx", choices=("onnx", "numpy"), help="onnx (default) or numpy")
-    export.add_argument("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy")
-    export.add_argument("--checkpoint", default="latest", choices=rundir.CHECKPOINT_NAMES,
-                        help="which policy (default latest, as evaluate)")
-    _add_policy_action(export)
-    export.set_defaults(handler=_command_export)
-
-    sweep = commands.add_parser(
-        "sweep",
-        help="train and evaluate every (stroke, seed) of a sweep; rerun to resume",
-        description=(
-            "Train every stroke × seed with one recipe, then evaluate each with one protocol. Each run "
-            "lives in DIR/runs/<stroke>-s<seed>/; DIR/sweep.toml records what was asked and DIR/status.csv "
-            "where every run stands. Rerunning the same command skips finished runs, resumes interrupted "
-            "ones from their checkpoint and retries failed ones; `morphbench sweep --out DIR` alone "
-            "resumes the sweep in DIR."
-        ),
-    )
-    sweep.add_argument("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml")
-    sweep.add_argument(AXES["stroke_m"].sweep_flag, metavar="M1,M2", help="prismatic strokes in metres, e.g. 0,0.15")
-    for axis in AXES.values():
-        if axis.field != "stroke_m":
-            sweep.add_argument(axis.sweep_flag, dest=axis.sweep_key, metavar=f"{axis.unit.upper()}1,{axis.unit.upper()}2",
-                               help=f"{axis.words} values in {axis.unit} (default {getattr(PLAIN_SPOT, axis.field):g}); "
-                                    f"a sweep varies the stroke or one other body parameter")
-    sweep.add_argument("--seeds", metavar="S1,S2", help="training seeds (default 0)")
-    sweep.add_argument("--preset", choices=PRESETS, help="the recipe's size (default quick)")
-    sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="change the recipe of every run (repeatable)")
-    sweep.add_argument("--terrains", metavar="K1,K2", help="evaluation terrains (default all)")
-    sweep.add_argument("--eval-runs", metavar="N", help=f"evaluation runs per terrain (default {protocol.runs})")
-    sweep.add_argument("--eval-duration", metavar="S", help=f"seconds per evaluation run (default {protocol.duration_s:g})")
-    sweep.add_argument("--backend", metavar="B", help="auto (default: MJX on a GPU, else MuJoCo C), mjx, mujoco or warp (MuJoCo Warp)")
-    sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep directory")
-    sweep.add_argument("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)")
-    sweep.add_argument("--executor", default="local", choices=("local", "ray"),
-                       help="local child processes (default) or Ray tasks (RAY_ADDRESS or a local Ray)")
-    sweep.set_defaults(handler=_command_sweep)
-
-    report = commands.add_parser(
-        "report",
-        help="figures, the CoT table and an index.html page from a sweep directory",
-        description=(
-            "Read every run of a sweep (finished or not) and write DIR/report/: the paper's figures as "
-            "PNG and PDF, the CoT table as CSV, Markdown and LaTeX, paired comparisons against stroke 0, "
-            "the CoT-vs-stroke curves and index.html. Runs trained with different recipes are refused."
-        ),
-    )
-    report.add_argument("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: "
-                        "the README's policies, copied to results/shipped/quick/, evaluated and walked there first")
-    report.add_argument("--allow-mixed-recipes", action="store_true",
-                        help="compare runs even if their recipe hashes differ (the page says so)")
-    report.set_defaults(handler=_command_report)
+    parser = _Parser(prog="morphbench",
+                     description="Morphology-comparison studies for legged locomotion (Spot with extensible feet).")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    subparsers.required = True
+    for command in COMMANDS:
+        sub = subparsers.add_parser(command.name, help=command.help, description=command.description)
+        groups: dict[str, argparse._MutuallyExclusiveGroup] = {}
+        for argument in command.args:
+            target = sub
+            if argument.exclusive is not None:
+                if argument.exclusive not in groups:
+                    groups[argument.exclusive] = sub.add_mutually_exclusive_group(required=True)
+                target = groups[argument.exclusive]
+            target.add_argument(*argument.flags, **argument.options)
+        sub.set_defaults(handler=command.handler, starts_jax=command.starts_jax)
     return parser
-
-
-JAX_COMMANDS = ("train", "evaluate", "play", "walk", "export", "sweep")
-"""The commands that start JAX (a sweep through its workers): JAX_PLATFORMS is tried before them."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -521,7 +542,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from morphbench import environment
 
         environment.check_environment()
-        if args.command in JAX_COMMANDS:
+        if args.starts_jax:
             environment.check_jax_environment()
         return args.handler(args) or 0
     except MorphbenchError as error:

@@ -73,3 +73,29 @@ def test_every_command_and_option_has_help():
     assert result.returncode == 0
     for option in ("--stroke", "--out", "--foot-radius", "--actuator-mass"):
         assert option in result.stdout
+
+
+def test_every_command_is_declared_once_and_its_help_names_each_argument(capsys):
+    """The parser comes from cli.COMMANDS; a help text comes from the config's docstring where one exists."""
+    from morphbench.cli import COMMANDS, build_parser, field_docs
+    from morphbench.evaluate.settings import Protocol
+
+    names = [command.name for command in COMMANDS]
+    assert names == ["model", "terrain", "train", "evaluate", "play", "walk", "export", "sweep", "report"]
+    parser = build_parser()
+    for command in COMMANDS:
+        with pytest.raises(SystemExit) as exit_:
+            parser.parse_args([command.name, "--help"])
+        assert exit_.value.code == 0
+        shown = " ".join(capsys.readouterr().out.split())
+        for argument in command.args:
+            flag = argument.flags[0]
+            assert (flag if flag.startswith("--") else argument.options["metavar"]) in shown
+            assert " ".join(argument.options["help"].split()) in shown
+    assert field_docs(Protocol)["runs"] == "Runs per terrain."
+    evaluate = next(command for command in COMMANDS if command.name == "evaluate")
+    duration = next(argument for argument in evaluate.args if argument.flags == ("--duration",))
+    assert duration.options["help"].startswith("seconds per run: one command for the first half")
+    # the commands that start JAX are the ones that try JAX_PLATFORMS first
+    assert {command.name for command in COMMANDS if command.starts_jax} == {
+        "train", "evaluate", "play", "walk", "export", "sweep"}
