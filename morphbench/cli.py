@@ -225,7 +225,7 @@ def _command_export(args: argparse.Namespace) -> None:
     run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
     suffix = {"onnx": ".onnx", "numpy": ".npz"}[args.format]
     out = _checked_output_path(args.out, (suffix,), f"--format {args.format} --out")
-    from morphbench.train.export import export_policy
+    from morphbench.evaluate.export import export_policy
 
     with rundir.hold(run_dir):  # not while the run trains: its checkpoint may be mid-write
         policy, interface = export_policy(run_dir, out, args.format, args.checkpoint, args.policy_action)

@@ -19,7 +19,7 @@ import pytest
 
 from morphbench.evaluate.walk import WALK_COMMANDS, walk_benchmark
 from morphbench.train.config import resolve_config
-from morphbench.train.export import NumpyPolicy, export_numpy, export_policy
+from morphbench.evaluate.export import NumpyPolicy, export_numpy, export_policy
 from morphbench.train.policy import load_policy
 from morphbench.train.runner import train
 

@@ -23,7 +23,7 @@ from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.train import checkpoint
 from morphbench.train.config import resolve_config, recipe_hash
-from morphbench.train.export import NumpyPolicy, export_numpy, export_policy
+from morphbench.evaluate.export import NumpyPolicy, export_numpy, export_policy
 from morphbench.train.policy import load_policy, load_training_state, squashed_mean
 from morphbench.train.ppo import Learner
 

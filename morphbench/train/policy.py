@@ -1,4 +1,4 @@
-"""Trained policies: run dir → jitted inference function (exports: `morphbench.train.export`)."""
+"""Trained policies: run dir → jitted inference function (exports: `morphbench.evaluate.export`)."""
 
 from __future__ import annotations
 
