@@ -52,11 +52,11 @@ def rollout_summary(data: dict) -> dict:
             "speed_mps": float(np.hypot(data["qvel"][..., 0], data["qvel"][..., 1]).mean())}
 
 
-def checked_runs(run_dirs, terrains: str = "all", runs: int = 5) -> tuple[dict[str, dict], Protocol]:
+def checked_runs(run_dirs, terrains: str = "all", runs: int = 5) -> tuple[dict[str, rundir.RunRecord], Protocol]:
     """Each run's record, read once, and the protocol's terrains and run count checked: a bad input is
     one sentence (through `run`) before any rollout."""
     checked = Protocol(terrains, runs).checked()
-    return {run_dir: rundir.read_record(run_dir) for run_dir in run_dirs}, checked
+    return {run_dir: rundir.read_run(run_dir) for run_dir in run_dirs}, checked
 
 
 def run(main: Callable[[], None]) -> None:

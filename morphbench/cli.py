@@ -135,13 +135,13 @@ def _command_train(args: argparse.Namespace) -> None:
     rundir.check_output_folder(out)
     from morphbench.train.runner import train
 
-    init_from = None if args.init_from is None else _checked_run_dir(args.init_from, "best")
+    init_from = None if args.init_from is None else _checked_run(args.init_from, "best").directory
     train(morphology, config, out, seed=seed, backend=args.backend, resume=args.resume, init_from=init_from)
     print(f"done: {out}")
 
 
-def _checked_run_dir(text: str, which: str) -> Path:
-    """A run directory with a trained policy; `shipped:STUDY/RUN` names a shipped one (its working copy)."""
+def _checked_run(text: str, which: str) -> rundir.RunRecord:
+    """The run in a directory, with a trained policy; `shipped:STUDY/RUN` names a shipped one (its working copy)."""
     from morphbench import rundir, shipped
 
     if shipped.is_shipped(text):
@@ -151,18 +151,17 @@ def _checked_run_dir(text: str, which: str) -> Path:
             raise MorphbenchError(f"{text!r} is a shipped study; name one of its runs: "
                                   f"{', '.join(f'{text}/{name}' for name in runs)}.")
         text = str(shipped.materialize(text))
-    run_dir = Path(text)
-    rundir.read_record(run_dir)
-    if not rundir.checkpoint_path(run_dir, which).is_file():
+    run = rundir.read_run(text)
+    if not run.checkpoint(which).is_file():
         raise MorphbenchError(f"{text!r} has no trained policy (no checkpoints/{which}.npz).")
-    return run_dir
+    return run
 
 
 def _command_evaluate(args: argparse.Namespace) -> None:
     from morphbench.evaluate.protocol import evaluate
     from morphbench.terrain.generators import parse_terrains
 
-    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    run = _checked_run(args.run_dir, args.checkpoint)
     protocol = (validate.count(args.runs, "number of runs"), validate.number(args.duration, "duration"),
                 validate.seed(args.seed), args.checkpoint)
     if args.levels is not None:
@@ -172,20 +171,20 @@ def _command_evaluate(args: argparse.Namespace) -> None:
 
         levels = parse_levels(args.levels)
         kinds = TRAINING_KINDS if args.terrains == "all" else parse_terrains(args.terrains)
-        with rundir.hold(run_dir):  # not while the run trains, nor beside another evaluation of it
-            evaluate_ladder(run_dir, kinds, levels, *protocol, action=args.policy_action)
+        with rundir.hold(run.directory):  # not while the run trains, nor beside another evaluation of it
+            evaluate_ladder(run, kinds, levels, *protocol, action=args.policy_action)
         return
     terrains = parse_terrains(args.terrains)
     # evaluate() checks the protocol's ranges (Protocol.checked) before it loads the policy.
-    with rundir.hold(run_dir):
-        evaluate(run_dir, terrains, *protocol, action=args.policy_action)
+    with rundir.hold(run.directory):
+        evaluate(run, terrains, *protocol, action=args.policy_action)
 
 
 def _command_play(args: argparse.Namespace) -> None:
     # MuJoCo picks its OpenGL platform when first imported: headless rendering needs EGL.
     os.environ.setdefault("MUJOCO_GL", "egl")
-    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
-    compare = None if args.compare is None else _checked_run_dir(args.compare, args.checkpoint)
+    run = _checked_run(args.run_dir, args.checkpoint)
+    compare = None if args.compare is None else _checked_run(args.compare, args.checkpoint)
     if args.out is None and args.snapshots is None:
         raise MorphbenchError("Nothing to write: give --out video.mp4 and/or --snapshots frames.png.")
     video = _checked_output_path(args.out, (".mp4",), "--out")
@@ -198,7 +197,7 @@ def _command_play(args: argparse.Namespace) -> None:
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
     duration_s = validate.number(args.duration, "duration", 0.0, MAX_VIDEO_S, low_open=True)
-    frames = render_frames(run_dir, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print,
+    frames = render_frames(run, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print,
                            compare=compare)
     if video is not None:
         write_video(frames, video)
@@ -209,26 +208,26 @@ def _command_play(args: argparse.Namespace) -> None:
 
 
 def _command_walk(args: argparse.Namespace) -> int:
-    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    run = _checked_run(args.run_dir, args.checkpoint)
     robots = validate.count(args.robots, "number of robots", 1, MAX_WALK_ROBOTS)
     seed = validate.seed(args.seed)
     from morphbench.evaluate.walk import format_results, walk_benchmark, write_results
 
-    with rundir.hold(run_dir):
-        summary = walk_benchmark(run_dir, args.checkpoint, robots=robots, seed=seed, action=args.policy_action)
+    with rundir.hold(run.directory):
+        summary = walk_benchmark(run, args.checkpoint, robots=robots, seed=seed, action=args.policy_action)
         print(format_results(summary))
-        print(f"wrote {write_results(run_dir, summary)}")
+        print(f"wrote {write_results(run, summary)}")
     return 0 if summary["met"] else 1
 
 
 def _command_export(args: argparse.Namespace) -> None:
-    run_dir = _checked_run_dir(args.run_dir, args.checkpoint)
+    run = _checked_run(args.run_dir, args.checkpoint)
     suffix = {"onnx": ".onnx", "numpy": ".npz"}[args.format]
     out = _checked_output_path(args.out, (suffix,), f"--format {args.format} --out")
     from morphbench.evaluate.export import export_policy
 
-    with rundir.hold(run_dir):  # not while the run trains: its checkpoint may be mid-write
-        policy, interface = export_policy(run_dir, out, args.format, args.checkpoint, args.policy_action)
+    with rundir.hold(run.directory):  # not while the run trains: its checkpoint may be mid-write
+        policy, interface = export_policy(run, out, args.format, args.checkpoint, args.policy_action)
     print(f"wrote {policy} and {interface} (observation layout, joints, action scale, body)")
 
 

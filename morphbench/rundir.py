@@ -9,17 +9,20 @@
     RUN_DIR/walk.json            the walking benchmark (`morphbench walk`)
     RUN_DIR/.lock                held by the one process writing the run (`hold`)
 
-Every other module names these files through this one.
+Every other module names these files through this one, and reads a run through `read_run`: once,
+into one checked `RunRecord` that evaluate, walk, play, export and the policy loader all take.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Mapping
 
 from morphbench.errors import MorphbenchError
 from morphbench.files import existing_output_folder, lock_exclusively
+from morphbench.morphology import Morphology
 
 CONFIG = "config.json"
 MODEL = "model"
@@ -104,8 +107,6 @@ def _check_record(record: dict[str, Any], path: Path) -> None:
     try:
         validate.number(record["stroke_m"], "stroke")
         if record.get("morphology") is not None:
-            from morphbench.morphology import Morphology
-
             body = record["morphology"]
             if not isinstance(body, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                      for v in body.values()):
@@ -134,21 +135,49 @@ def _as_config_value(value: Any) -> Any:
     return value
 
 
-def task_overrides(record: dict[str, Any]) -> dict[str, Any]:
-    """The TaskConfig changes the run trained with, as `make_env` takes them."""
-    return {key: _as_config_value(value) for key, value in record["train"]["task_overrides"]}
+@dataclasses.dataclass(frozen=True)
+class RunRecord:
+    """A training run as its record says, read and checked once (`read_run`)."""
 
-
-def ppo_settings(record: dict[str, Any]) -> dict[str, Any]:
+    directory: Path
+    body: Morphology
+    seed: int
+    task_overrides: tuple[tuple[str, Any], ...]
+    """The TaskConfig changes the run trained with, as `make_env` takes them (sorted pairs: hashable)."""
+    ppo_settings: tuple[tuple[str, Any], ...]
     """The run's PPOConfig fields."""
-    return {key: _as_config_value(value) for key, value in record["train"]["ppo"].items()}
+    observation_size: int
+    action_size: int
+    record: Mapping[str, Any] = dataclasses.field(repr=False, compare=False)
+    """The whole config.json, for what is not a field here (provenance, the recipe's other parts)."""
+
+    @property
+    def name(self) -> str:
+        return self.record.get("name", self.directory.name)
+
+    def checkpoint(self, which: str) -> Path:
+        return checkpoint_path(self.directory, which)
 
 
-def morphology(record: dict[str, Any]):
-    """The body the run trained (a `Morphology`)."""
-    from morphbench.morphology import Morphology
+RunLike = RunRecord | str | Path
+"""What every reader of a run takes: its `RunRecord`, or its folder."""
 
-    return Morphology.from_record(record)
+
+def directory_of(run: RunLike) -> Path:
+    return run.directory if isinstance(run, RunRecord) else Path(run)
+
+
+def read_run(run: RunLike) -> RunRecord:
+    """The run in a folder (a `RunRecord` is returned as it is); a missing or damaged record is one sentence."""
+    if isinstance(run, RunRecord):
+        return run
+    record = read_record(run)
+    return RunRecord(directory=Path(run), body=Morphology.from_record(record), seed=int(record["seed"]),
+               task_overrides=tuple(sorted((key, _as_config_value(value))
+                                           for key, value in record["train"]["task_overrides"])),
+               ppo_settings=tuple((key, _as_config_value(value)) for key, value in record["train"]["ppo"].items()),
+               observation_size=int(record["observation_size"]), action_size=int(record["action_size"]),
+               record=record)
 
 
 def hold(run_dir: str | Path) -> IO:

@@ -192,20 +192,20 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
     from morphbench.evaluate.protocol import evaluation_env, run_task
     from morphbench.evaluate.walk import WALK_COMMANDS, walk_benchmark
     from morphbench.train.config import resolve_config
-    from morphbench.train.policy import read_run_config
+    from morphbench.rundir import read_run
     from morphbench.train.runner import train
 
     settings = {"iterations": 1, "task.action_scale_rad": 0.3, "task.commands.vx_mps": (-0.4, 0.6),
                 "task.noise.joint_vel_radps": 0.5}
     run = train(0.0, resolve_config("smoke", settings), tmp_path / "run", backend="mujoco", print_fn=lambda _: None)
-    env, *_ = evaluation_env(0.0, "eval:flat", 0, run_task(read_run_config(run)))
+    env, *_ = evaluation_env(0.0, "eval:flat", 0, run_task(read_run(run)))
     assert env.config.action_scale_rad == 0.3 and env.config.commands.vx_mps == (-0.4, 0.6)
     np.testing.assert_allclose(env.layout.action_scale, 0.3)
     assert env.config.noise.joint_vel_radps == 0.5 and not env.config.noise.enabled
     assert not env.config.randomization.enabled and env.config.commands.resample_s is None
     assert not env.config.auto_reset
     summary = walk_benchmark(run, robots=4, duration_s=1.0, commands=WALK_COMMANDS[:1])
-    walk_env, *_ = evaluation_env(0.0, "flat", 0, run_task(read_run_config(run)), spawn_at_centre=False)
+    walk_env, *_ = evaluation_env(0.0, "flat", 0, run_task(read_run(run)), spawn_at_centre=False)
     assert walk_env.config.action_scale_rad == 0.3
     forward = summary["results"][0]
     assert summary["action"] == "mean"

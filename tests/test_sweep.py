@@ -189,7 +189,9 @@ def test_a_sweep_along_the_foot_radius_runs_end_to_end_on_a_local_ray_through_th
     from morphbench import rundir
     from morphbench.evaluate.protocol import evaluation_env, run_task
 
-    env, *_ = evaluation_env(rundir.morphology(record), "eval:flat", 0, run_task(record))
+    run = rundir.read_run(wide)
+    assert run.body.foot_radius_m == 0.05 and run.record == record
+    env, *_ = evaluation_env(run.body, "eval:flat", 0, run_task(run))
     assert sorted({round(float(env.physics._model.geom(f"{leg}_foot").size[0]), 4) for leg in ("fl", "hr")}) == [0.05]
     report = morphbench("report", str(out))
     assert report.returncode == 0, report.stderr[-3000:]

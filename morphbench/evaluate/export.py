@@ -28,9 +28,9 @@ ONNX_OPSET = 17
 INTERFACE_SUFFIX = ".json"
 
 
-def policy_arrays(run_dir: str | Path, which: str = "best") -> dict[str, np.ndarray]:
+def policy_arrays(run: rundir.RunLike, which: str = "best") -> dict[str, np.ndarray]:
     """The policy's weights and observation normaliser as plain arrays (the NumPy export's content)."""
-    state, record, config, network = load_run(run_dir, which)
+    state, record, config, network = load_run(run, which)
     layers = state.params.policy["params"]
     names = sorted((n for n in layers if n.startswith("hidden_")), key=lambda n: int(n.split("_")[-1]))
     min_std, var_scale = spread_constants(network.parametric_action_distribution)
@@ -51,9 +51,9 @@ def policy_arrays(run_dir: str | Path, which: str = "best") -> dict[str, np.ndar
     return arrays
 
 
-def export_numpy(run_dir: str | Path, out_path: str | Path, which: str = "best") -> Path:
+def export_numpy(run: rundir.RunLike, out_path: str | Path, which: str = "best") -> Path:
     """The policy and its observation normaliser as a plain .npz for `NumpyPolicy`."""
-    arrays = policy_arrays(run_dir, which)
+    arrays = policy_arrays(run, which)
     out_path = Path(out_path)
     save_npz_atomically(out_path, arrays)
     return out_path
@@ -101,24 +101,24 @@ class NumpyPolicy:
         return squashed_mean(loc, scale.astype(np.float32))
 
 
-def policy_interface(run_dir: str | Path, which: str, action: str) -> dict:
+def policy_interface(run: rundir.RunLike, which: str, action: str) -> dict:
     """What a program outside morphbench needs to build the observation and apply the action."""
     from morphbench.env.observation import observation_parts
     from morphbench.evaluate.protocol import evaluation_env, run_task
     from morphbench.robot_names import actuated_joint_names
     from morphbench.terrain.scan import ScanGrid
 
-    record = rundir.read_record(run_dir)
-    morphology = rundir.morphology(record)
-    env = evaluation_env(morphology, "flat", 0, run_task(record))[0]
+    run = rundir.read_run(run)
+    record, morphology = run.record, run.body
+    env = evaluation_env(morphology, "flat", 0, run_task(run))[0]
     config, layout = env.config, env.layout
     slices = env.observation_slices
     parts = [{"name": part.name, "start": slices[part.name].start, "size": part.size, "scale": part.scale}
              for part in observation_parts(layout.nu, config)]
     start = env.observation_size
-    model_xml = sorted((Path(run_dir) / rundir.MODEL).glob("*.xml"))
+    model_xml = sorted((run.directory / rundir.MODEL).glob("*.xml"))
     return {
-        "run": record.get("name", Path(run_dir).name),
+        "run": run.name,
         "recipe_hash": record["recipe_hash"],
         "checkpoint": which,
         "action": action,
@@ -229,7 +229,7 @@ def _onnx_graph(arrays: dict[str, np.ndarray], action: str, interface: dict):
     return model
 
 
-def export_policy(run_dir: str | Path, out_path: str | Path, fmt: str = "onnx", which: str = "best",
+def export_policy(run: rundir.RunLike, out_path: str | Path, fmt: str = "onnx", which: str = "best",
                   action: str = "mean") -> tuple[Path, Path]:
     """Write the policy (`fmt`: 'onnx' or 'numpy') to out_path and its interface beside it
     (out_path with .json); returns both paths. Nothing is written unless both can be."""
@@ -245,8 +245,9 @@ def export_policy(run_dir: str | Path, out_path: str | Path, fmt: str = "onnx", 
                               f"its interface is written there.")
     if interface_path.is_dir() or interface_path.is_symlink():
         raise MorphbenchError(f"Cannot write {str(interface_path)!r} (the policy's interface): it is a folder or a link.")
-    arrays = policy_arrays(run_dir, which)
-    interface = {**policy_interface(run_dir, which, action), "format": fmt}
+    run = rundir.read_run(run)
+    arrays = policy_arrays(run, which)
+    interface = {**policy_interface(run, which, action), "format": fmt}
     if fmt == "numpy":
         interface["action"] = "chosen when loading: NumpyPolicy(path, 'mean' or 'mode')"
     if fmt == "onnx":

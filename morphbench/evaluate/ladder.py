@@ -24,7 +24,7 @@ from morphbench.evaluate.protocol import rollout, run_task, tables
 from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
 from morphbench.files import remove_stale_temporaries, write_atomically
 from morphbench.terrain import generators
-from morphbench.train.policy import load_policy, read_run_config
+from morphbench.train.policy import load_policy
 
 def difficulty(kind: str, level: int) -> float:
     """The number a reader knows a level by: slope [rad], step height [m] or obstacle height [m]
@@ -36,21 +36,20 @@ def difficulty(kind: str, level: int) -> float:
     raise MorphbenchError(f"{kind!r} has no difficulty ladder.")
 
 
-def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRAINING_KINDS,
+def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRAINING_KINDS,
                     levels: tuple[int, ...] = LADDER_LEVELS, runs: int = Protocol.runs,
                     duration_s: float = Protocol.duration_s, seed: int = Protocol.seed,
                     which: str = Protocol.checkpoint, action: str = Protocol.action,
                     print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
     """Run the ladder; writes RUN_DIR/eval/ladder.csv and eval/ladder.json (what was run)."""
-    run_dir = Path(run_dir)
     unknown = [kind for kind in kinds if kind not in generators.TRAINING_KINDS]
     if unknown or not kinds:
         raise MorphbenchError(f"The ladder climbs the training families ({', '.join(generators.TRAINING_KINDS)}), "
                               f"not {', '.join(unknown) or 'nothing'}.")
-    record = read_run_config(run_dir)
+    run = rundir.read_run(run)
     checked = Protocol(",".join(kinds), runs, duration_s, seed, which, action).checked()
-    policy = load_policy(run_dir, which, action)
-    morphology, task = rundir.morphology(record), run_task(record)
+    policy = load_policy(run, which, action)
+    morphology, task = run.body, run_task(run)
     frames = []
     for number, (kind, level) in enumerate([(k, lv) for k in kinds for lv in levels], 1):
         data = rollout(policy, morphology, kind, checked.runs, checked.duration_s, checked.seed, task, level)
@@ -64,7 +63,7 @@ def evaluate_ladder(run_dir: str | Path, kinds: tuple[str, ...] = generators.TRA
         ratio = frame["mean_speed_mps"].sum() / frame["commanded_speed_mps"].sum()
         print_fn(f"[{number}/{len(kinds) * len(levels)}] {kind:<17} level {level:>2} ({difficulty(kind, level):.3f})  "
                  f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}")
-    out = run_dir / rundir.EVAL
+    out = run.directory / rundir.EVAL
     out.mkdir(exist_ok=True)
     # ladder.json is the ladder's commit, as protocol.json is the protocol's (`protocol.evaluate`).
     (out / rundir.LADDER_PROTOCOL).unlink(missing_ok=True)

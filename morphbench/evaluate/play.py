@@ -26,7 +26,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import evaluation_commands, evaluation_env, run_task, yaw_frame_velocities
 from morphbench.files import write_atomically
 from morphbench.morphology import Morphology
-from morphbench.train.policy import load_policy, read_run_config
+from morphbench.train.policy import load_policy
 
 VIDEO_FPS = 25  # every second control step at 50 Hz
 RENDER_MARGIN_M = 10.0
@@ -48,13 +48,13 @@ class Rollout:
     fallen: np.ndarray  # [frames]: the base touched the ground at or before this frame
 
 
-def simulate(run_dir: str | Path, kind: str, duration_s: float = 10.0, seed: int = 0,
+def simulate(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
              which: str = "latest") -> Rollout:
     """The protocol's run 0 of `kind` at command seed `seed`: the same terrain, spawn and commands
     for every run directory, so two bodies can be shown side by side."""
-    record = read_run_config(run_dir)
-    policy, morphology = load_policy(run_dir, which), rundir.morphology(record)
-    env, reset, step, _ = evaluation_env(morphology, f"eval:{kind}", seed, run_task(record))
+    run = rundir.read_run(run)
+    policy, morphology = load_policy(run, which), run.body
+    env, reset, step, _ = evaluation_env(morphology, f"eval:{kind}", seed, run_task(run))
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
@@ -201,16 +201,17 @@ def draw(rollout: Rollout, width: int = 640, height: int = 480,
     return frames
 
 
-def render_frames(run_dir: str | Path, kind: str, duration_s: float = 10.0, seed: int = 0,
+def render_frames(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
                   which: str = "latest", width: int = 640, height: int = 480,
-                  progress: Callable[[str], None] | None = None, compare: str | Path | None = None) -> list[np.ndarray]:
+                  progress: Callable[[str], None] | None = None, compare: rundir.RunLike | None = None) -> list[np.ndarray]:
     """Frames of one evaluation run (the protocol's run 0), simulated first and then drawn; with
     `compare`, a second run directory on the same terrain and commands, drawn to the right."""
-    runs = [run_dir] if compare is None else [run_dir, compare]
+    runs = [rundir.read_run(run)] if compare is None else [rundir.read_run(run), rundir.read_run(compare)]
     sides = []
-    for run in runs:
-        rollout = simulate(run, kind, duration_s, seed, which)
-        say = None if progress is None else (lambda line, run=run: progress(f"{Path(run).name}: {line}" if compare else line))
+    for each in runs:
+        rollout = simulate(each, kind, duration_s, seed, which)
+        say = None if progress is None else (lambda line, each=each: progress(f"{each.directory.name}: {line}"
+                                                                             if compare else line))
         sides.append(draw(rollout, width, height, say))
     return [np.concatenate(pair, axis=1) for pair in zip(*sides)] if compare else sides[0]
 

@@ -27,14 +27,13 @@ from morphbench import robot_names as names
 from morphbench import rundir
 from morphbench.env import make_env
 from morphbench.env.config import CommandConfig
-from morphbench.errors import MorphbenchError
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.knee import knee_excess
 from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import remove_stale_temporaries, write_atomically
 from morphbench.morphology import Morphology
 from morphbench.terrain.generators import EVALUATION_KINDS
-from morphbench.train.policy import load_policy, read_run_config
+from morphbench.train.policy import load_policy
 
 MIN_COMMAND_SPEED_MPS = 0.3
 """Commands slower than this are drawn again, so the CoT's mean speed is never near zero."""
@@ -56,15 +55,15 @@ def evaluation_commands(seed: int, runs: int, ranges: CommandConfig = CommandCon
     return commands
 
 
-def run_task(record: dict) -> tuple[tuple[str, object], ...]:
+def run_task(run: rundir.RunRecord) -> tuple[tuple[str, object], ...]:
     """The task a run trained on, with the protocol's changes (`settings.TASK_CHANGES`), hashable."""
-    return tuple(sorted(evaluation_task(rundir.task_overrides(record)).items()))
+    return tuple(sorted(evaluation_task(dict(run.task_overrides)).items()))
 
 
 @functools.lru_cache(maxsize=16)
 def evaluation_env(body: Morphology | float, terrain: str, seed: int, task: tuple[tuple[str, object], ...],
                    spawn_at_centre: bool = True):
-    """The env of a run's body (`rundir.morphology`, or a stroke of plain Spot) and task (`run_task`)
+    """The env of a run's body (`RunRecord.body`, or a stroke of plain Spot) and task (`run_task`)
     on `terrain` ('eval:KIND' or a training terrain), and its compiled functions (cached: compiling
     takes seconds)."""
     morphology = body if isinstance(body, Morphology) else Morphology(body)
@@ -163,22 +162,20 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     return rows, pd.concat(frames, ignore_index=True)
 
 
-def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
+def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
              duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
              print_fn: Callable[[str], None] = functools.partial(print, flush=True),
              adapt_policy: Callable[[Callable], Callable] | None = None, action: str = Protocol.action) -> Path:
     """Evaluate a trained run; writes RUN_DIR/eval/cot.csv and RUN_DIR/eval/tracking.parquet.
     adapt_policy wraps the loaded policy, for analyses that change what it sees
     (docs/experiments/scripts/blind_scan.py)."""
-    run_dir = Path(run_dir)
-    record = read_run_config(run_dir)
+    run = rundir.read_run(run)
     checked = Protocol(",".join(terrains), runs, duration_s, seed, which, action).checked()
     runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
-    policy = load_policy(run_dir, which, action)
+    policy = load_policy(run, which, action)
     if adapt_policy is not None:
         policy = adapt_policy(policy)
-    morphology = rundir.morphology(record)
-    task = run_task(record)
+    morphology, task = run.body, run_task(run)
     cot_rows, tracking = [], []
     for number, kind in enumerate(terrains, 1):
         rows, frame = tables(rollout(policy, morphology, kind, runs, duration_s, seed, task), kind, seed,
@@ -190,7 +187,7 @@ def evaluate(run_dir: str | Path, terrains: tuple[str, ...] = EVALUATION_KINDS, 
         mean_cot = float(np.mean(stood)) if stood else float("nan")
         print_fn(f"[{number}/{len(terrains)}] {kind:<17} CoT {mean_cot:6.3f} (runs that stood)  "
                  f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}")
-    out = run_dir / rundir.EVAL
+    out = run.directory / rundir.EVAL
     out.mkdir(exist_ok=True)
     # protocol.json is the evaluation's commit: it goes first and comes back last, so a killed or
     # failed write leaves cot.csv and tracking.parquet without it, which every reader takes as no

@@ -24,7 +24,7 @@ from morphbench import rundir
 from morphbench.evaluate.protocol import evaluation_env, run_task, yaw_frame_velocities
 from morphbench.evaluate.settings import WALK_ROBOTS, WALK_SEED, Protocol
 from morphbench.morphology import Morphology
-from morphbench.train.policy import load_policy, read_run_config
+from morphbench.train.policy import load_policy
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,15 +116,15 @@ def verdict(results: list[dict], targets: Targets = Targets()) -> tuple[bool, li
     return not misses, misses
 
 
-def walk_benchmark(run_dir: str | Path, which: str = "latest", robots: int = WALK_ROBOTS,
+def walk_benchmark(run: rundir.RunLike, which: str = "latest", robots: int = WALK_ROBOTS,
                    duration_s: float = DURATION_S, seed: int = WALK_SEED, commands: tuple[WalkCommand, ...] = WALK_COMMANDS,
                    action: str = Protocol.action) -> dict:
     """Run every command on the run's policy (acting by `action`, as `load_policy`); returns
     {stroke_m, results, met, misses}."""
-    record = read_run_config(run_dir)
-    morphology = rundir.morphology(record)
-    env, reset, step, _ = evaluation_env(morphology, "flat", 0, run_task(record), spawn_at_centre=False)
-    policy = load_policy(run_dir, which, action)
+    run = rundir.read_run(run)
+    morphology = run.body
+    env, reset, step, _ = evaluation_env(morphology, "flat", 0, run_task(run), spawn_at_centre=False)
+    policy = load_policy(run, which, action)
     results = [walk_one(policy, env, reset, step, command, robots, duration_s, seed) for command in commands]
     met, misses = verdict(results)
     return {"stroke_m": morphology.stroke_m, "morphology": morphology.record(), "checkpoint": which, "action": action,
@@ -144,9 +144,9 @@ def format_results(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def write_results(run_dir: str | Path, summary: dict) -> Path:
+def write_results(run: rundir.RunLike, summary: dict) -> Path:
     from morphbench.files import write_text_atomically
 
-    path = Path(run_dir) / rundir.WALK
+    path = rundir.directory_of(run) / rundir.WALK
     write_text_atomically(path, json.dumps(summary, indent=2))
     return path

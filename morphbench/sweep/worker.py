@@ -82,9 +82,7 @@ def ladder_of(run_dir: Path, run: dict) -> tuple[int, ...]:
 
     terrain = "curriculum"
     if rundir.config_path(run_dir).exists():
-        from morphbench.train.policy import read_run_config
-
-        terrain = read_run_config(run_dir)["train"].get("terrain", "flat")
+        terrain = rundir.read_run(run_dir).record["train"].get("terrain", "flat")
     # A run.json from before the key: its sweep ran the ladder the default way.
     return ladder_levels(run["evaluation"].get("levels", "auto"), terrain)
 

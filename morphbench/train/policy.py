@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Callable
 
 import morphbench._quiet_mjx  # noqa: F401, I001  (first: silences mjx's Warp notice before brax or mjx load it)
@@ -12,7 +11,7 @@ from brax.training.agents.ppo import networks as ppo_networks
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.rundir import check_policy_action
+from morphbench.rundir import RunLike, check_policy_action
 from morphbench.train import checkpoint
 from morphbench.train.config import PPOConfig, check_networks
 from morphbench.train.ppo import (
@@ -21,42 +20,37 @@ from morphbench.train.ppo import (
     make_network,
     make_optimizer,
     policy_params,
-    spread_constants,
 )
 
 
-def read_run_config(run_dir: str | Path) -> dict:
-    """The run's record (config.json); `morphbench.rundir.read_record`."""
-    return rundir.read_record(run_dir)
-
-
-def _ppo_config(record: dict) -> PPOConfig:
+def _ppo_config(run: rundir.RunRecord) -> PPOConfig:
     """The run's PPO settings, each checked as `--set` checks it: a crafted record cannot make the
     network a terabyte wide."""
     from morphbench.env.config import apply_overrides
 
     try:
-        config = apply_overrides(PPOConfig(), rundir.ppo_settings(record))
+        config = apply_overrides(PPOConfig(), dict(run.ppo_settings))
         check_networks(config)
     except (MorphbenchError, TypeError, AttributeError) as error:
         raise MorphbenchError(f"The run's PPO settings in its {rundir.CONFIG} do not fit this morphbench ({error})") from None
     return config
 
 
-def load_run(run_dir: str | Path, which: str):
+def load_run(run: RunLike, which: str):
     """The checkpoint's training state, with the run's record, PPO config and network."""
-    record = read_run_config(run_dir)
-    config = _ppo_config(record)
-    network = make_network(record["observation_size"], record["action_size"], config)
-    template = initial_training_state(network, make_optimizer(config), record["observation_size"], 0)
-    state = checkpoint.load_acting_state(rundir.checkpoint_path(run_dir, which), template)
-    return state, record, config, network
+    run = rundir.read_run(run)
+    config = _ppo_config(run)
+    network = make_network(run.observation_size, run.action_size, config)
+    template = initial_training_state(network, make_optimizer(config), run.observation_size, 0)
+    state = checkpoint.load_acting_state(run.checkpoint(which), template)
+    return state, run.record, config, network
 
 
-def load_training_state(run_dir: str | Path, which: str = "latest") -> tuple[TrainingState, dict]:
+def load_training_state(run: RunLike, which: str = "latest") -> tuple[TrainingState, dict]:
     """The whole training state, to train on: a policy checkpoint (a shipped policy) is refused."""
-    checkpoint.refuse_policy_only(rundir.checkpoint_path(run_dir, which))
-    state, record, _, _ = load_run(run_dir, which)
+    run = rundir.read_run(run)
+    checkpoint.refuse_policy_only(run.checkpoint(which))
+    state, record, _, _ = load_run(run, which)
     return state, record
 
 
@@ -78,13 +72,13 @@ def squashed_mean(loc, scale, xp=np):
     return xp.tanh(loc[..., None] + scale[..., None] * HERMITE_NODES) @ HERMITE_WEIGHTS
 
 
-def load_policy(run_dir: str | Path, which: str = "best", action: str = "mean") -> Callable:
+def load_policy(run: RunLike, which: str = "best", action: str = "mean") -> Callable:
     """obs [..., obs_size] → action [..., action_size] in [−1, 1], deterministic: the tanh-normal's
     mean (`squashed_mean`) or, with action='mode', tanh of its pre-squash mean (Brax's inference)."""
     from brax.training.distribution import NormalTanhDistribution
 
     check_policy_action(action)
-    state, _, _, network = load_run(run_dir, which)
+    state, _, _, network = load_run(run, which)
     if action == "mode":
         policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=True)
         key = jax.random.PRNGKey(0)
@@ -100,8 +94,8 @@ def load_policy(run_dir: str | Path, which: str = "best", action: str = "mean") 
     return jax.jit(mean_action)
 
 
-def load_sampling_policy(run_dir: str | Path, which: str = "latest") -> Callable:
+def load_sampling_policy(run: RunLike, which: str = "latest") -> Callable:
     """(obs, key) → a sampled action: the policy as it acted in training (docs/experiments/scripts/policy_action.py)."""
-    state, _, _, network = load_run(run_dir, which)
+    state, _, _, network = load_run(run, which)
     policy = ppo_networks.make_inference_fn(network)(policy_params(state), deterministic=False)
     return jax.jit(lambda obs, key: policy(obs, key)[0])

@@ -23,7 +23,6 @@ from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
 from morphbench.train.config import TrainConfig, recipe, recipe_hash
-from morphbench.train.policy import read_run_config
 from morphbench.train.ppo import Learner, open_scan
 
 LATEST, BEST = "latest.npz", "best.npz"
@@ -61,7 +60,7 @@ def _warm_start(init_from: str | Path, morphology: Morphology, record: dict[str,
     """init_from's best checkpoint and what config.json keeps of it; refuses another body or network."""
     from morphbench.train.policy import load_training_state
 
-    source = read_run_config(init_from)
+    source = rundir.read_record(init_from)
     if Morphology.from_record(source) != morphology:
         raise MorphbenchError(f"--init-from {str(init_from)!r} trained {Morphology.from_record(source).describe()}, "
                               f"not {morphology.describe()}: a warm start keeps the body.")
@@ -198,7 +197,7 @@ def train(
         warm_state, record["init_from"] = _warm_start(init_from, morphology, record)
     config_path = rundir.config_path(run_dir)
     if resume and config_path.exists():
-        previous = read_run_config(run_dir)
+        previous = rundir.read_record(run_dir)
         if (previous["recipe_hash"], Morphology.from_record(previous), previous["seed"]) != (
                 record["recipe_hash"], morphology, seed) or previous.get("init_from") != record.get("init_from"):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body, seed or starting point.")

@@ -25,11 +25,11 @@ SATURATED = 0.95
 RUNS, DURATION_S, SEED = 5, 10.0, 0
 
 
-def saturation(run_dir: str, record: dict, kind: str) -> dict[str, float]:
+def saturation(run_dir: str, record: rundir.RunRecord, kind: str) -> dict[str, float]:
     from morphbench.evaluate import protocol
     from morphbench.train.policy import load_policy
 
-    policy, body = load_policy(run_dir, "best"), rundir.morphology(record)
+    policy, body = load_policy(run_dir, "best"), record.body
     actions = []
 
     def recording(obs):

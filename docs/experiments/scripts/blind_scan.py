@@ -34,11 +34,11 @@ def blinded(policy, scan: slice):
     return act
 
 
-def scan_slice(record: dict) -> slice:
+def scan_slice(record: rundir.RunRecord) -> slice:
     """Where the height scan sits in this run's observation."""
     import morphbench.evaluate.protocol as protocol
 
-    env = protocol.evaluation_env(rundir.morphology(record), "eval:flat", 0, protocol.run_task(record))[0]
+    env = protocol.evaluation_env(record.body, "eval:flat", 0, protocol.run_task(record))[0]
     return env.observation_slices["heights"]
 
 
@@ -49,7 +49,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrains", default="smooth_slope")
     args = parser.parse_args()
-    scan = scan_slice(rundir.read_record(args.run_dir))  # a clear error before anything is copied
+    scan = scan_slice(rundir.read_run(args.run_dir))  # a clear error before anything is copied
     import morphbench.evaluate.protocol as protocol
 
     for mode in ("seen", "blind"):

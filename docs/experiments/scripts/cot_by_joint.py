@@ -25,11 +25,11 @@ from morphbench.evaluate.cot import STANDARD_GRAVITY
 JOINT_TYPES = (*names.REVOLUTE_JOINT_SUFFIXES, names.SLIDE_JOINT_SUFFIX)
 
 
-def cot_by_joint(run_dir: str, record: dict, terrain: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> dict:
+def cot_by_joint(run_dir: str, record: rundir.RunRecord, terrain: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> dict:
     from morphbench.evaluate import protocol
     from morphbench.train.policy import load_policy
 
-    body = rundir.morphology(record)
+    body = record.body
     data = protocol.rollout(load_policy(run_dir, "latest"), body, terrain, runs, duration_s, seed,
                             protocol.run_task(record))
     layout = data["env"].layout

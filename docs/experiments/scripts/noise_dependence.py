@@ -37,7 +37,7 @@ def main() -> None:
     print("| run | observation | fell | mean planar speed | base height, first 5 s |")
     print("| --- | --- | --- | --- | --- |")
     for run_dir, record in records.items():
-        policy, body = load_policy(run_dir, "latest"), rundir.morphology(record)
+        policy, body = load_policy(run_dir, "latest"), record.body
         protocol_task = dict(protocol.run_task(record))
         for label, change in CASES:
             task = tuple(sorted({**protocol_task, **change}.items()))

@@ -29,14 +29,14 @@ SPEEDS_MPS = (0.3, 0.5, 0.7, 1.0)
 ROBOTS, STEPS, SETTLE_STEPS = 16, 500, 50
 
 
-def forward_speeds(policy, record: dict, sampled: bool) -> list[tuple[float, float]]:
+def forward_speeds(policy, record: rundir.RunRecord, sampled: bool) -> list[tuple[float, float]]:
     """(mean vx, mean within-run std of vx) at each of SPEEDS_MPS."""
     import jax
     import jax.numpy as jnp
 
     from morphbench.evaluate import protocol
 
-    env, reset, step, _ = protocol.evaluation_env(rundir.morphology(record), "flat", 0, protocol.run_task(record),
+    env, reset, step, _ = protocol.evaluation_env(record.body, "flat", 0, protocol.run_task(record),
                                                   spawn_at_centre=False)
     out = []
     for speed in SPEEDS_MPS:
@@ -77,7 +77,7 @@ def main() -> None:
     print(f"\n| run | action | {checked.terrains}: fell | speed / commanded | CoT of the runs that stood |")
     print("| --- | --- | --- | --- | --- |")
     for run_dir, record in records.items():
-        body, task = rundir.morphology(record), protocol.run_task(record)
+        body, task = record.body, protocol.run_task(record)
         for action in POLICY_ACTIONS:
             data = protocol.rollout(load_policy(run_dir, "latest", action), body, checked.terrains, checked.runs,
                                     protocol.Protocol.duration_s, 0, task)

@@ -22,8 +22,8 @@ from morphbench.sweep.spec import parse_list
 from morphbench.train.policy import load_policy
 
 
-def probe(record: dict, run_dir: str, deltas_m: tuple[float, ...], runs: int, duration_s: float = 20.0) -> list[dict]:
-    policy, body, task = load_policy(run_dir, "latest"), rundir.morphology(record), protocol.run_task(record)
+def probe(record: rundir.RunRecord, run_dir: str, deltas_m: tuple[float, ...], runs: int, duration_s: float = 20.0) -> list[dict]:
+    policy, body, task = load_policy(run_dir, "latest"), record.body, protocol.run_task(record)
     env = protocol.evaluation_env(body, "eval:flat", 0, task)[0]  # cached: the rollouts reuse it
     scan, scale = env.observation_slices["heights"], dict(env.config.observation_scales)["heights"]
     rows = []

@@ -28,8 +28,8 @@ VALLEY_HALF_WIDTH_M = 0.4
 ZONES = ("platform", "crease", "face, downhill", "face, uphill", "valley")
 
 
-def falls(run_dir: str, record: dict, kind: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> list[dict]:
-    policy, body = load_policy(run_dir, "latest"), rundir.morphology(record)
+def falls(run_dir: str, record: rundir.RunRecord, kind: str, runs: int, duration_s: float = 20.0, seed: int = 0) -> list[dict]:
+    policy, body = load_policy(run_dir, "latest"), record.body
     data = protocol.rollout(policy, body, kind, runs, duration_s, seed, protocol.run_task(record))
     terrain = data["env"].terrain
     centres = terrain.spawn_origins_m.reshape(-1, 3)[:, :2]

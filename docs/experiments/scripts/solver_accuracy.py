@@ -38,7 +38,7 @@ SETTINGS = {  # name: (timestep_s, solver iterations, line-search iterations)
 }
 
 
-def record_gait(run_dir: str, record: dict, robots: int, seconds: float):
+def record_gait(run_dir: str, record: rundir.RunRecord, robots: int, seconds: float):
     """The policy walking forward: start states, targets per control step, the model, control dt."""
     import jax
     import jax.numpy as jnp
@@ -46,7 +46,7 @@ def record_gait(run_dir: str, record: dict, robots: int, seconds: float):
     from morphbench.evaluate.protocol import evaluation_env, run_task
     from morphbench.train.policy import load_policy
 
-    env, reset, step, _ = evaluation_env(rundir.morphology(record), "flat", 0, run_task(record),
+    env, reset, step, _ = evaluation_env(record.body, "flat", 0, run_task(record),
                                          spawn_at_centre=False)
     policy = load_policy(run_dir, "latest")
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(3), robots)), jnp.array([0.5, 0.0, 0.0]))
