@@ -38,8 +38,20 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports bad input in one line (no usage dump) with exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+        sys.stderr.write(f"{self.prog}: error: {_one_line(message)} (see '{self.prog} --help')\n")
         sys.exit(EXIT_BAD_INPUT)
+
+
+def _one_line(message: object) -> str:
+    """A message with the line breaks of a user's names shown, not obeyed: one error, one line."""
+    return str(message).replace("\r", "\\r").replace("\n", "\\n")
+
+
+def _path_text(text: str) -> str:
+    """A path argument as typed; blank text would quietly mean the working folder."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"a path is needed, got {text!r}")
+    return text
 
 
 def _command_model(args: argparse.Namespace) -> None:
@@ -320,6 +332,11 @@ def arg(*flags: str, exclusive: str | None = None, **options: Any) -> Arg:
     return Arg(flags, options, exclusive)
 
 
+def path(*flags: str, **options: Any) -> Arg:
+    """A file or folder argument (never blank)."""
+    return arg(*flags, type=_path_text, **options)
+
+
 @dataclasses.dataclass(frozen=True)
 class Command:
     name: str
@@ -351,7 +368,7 @@ def _protocol_help(field: str, default: object) -> str:
 
 RUN_DIR_HELP = ("a directory written by morphbench train, or a shipped policy: shipped:quick/0-s0 or "
                 "shipped:quick/0.15-s0 (the README's, copied to results/shipped/quick/ on first use)")
-RUN_DIR = arg("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
+RUN_DIR = path("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
 POLICY_ACTION = arg("--policy-action", default=Protocol.action, choices=rundir.POLICY_ACTIONS,
                     help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before the "
                          f"squash, Brax's mode (default {Protocol.action})")
@@ -397,7 +414,7 @@ COMMANDS = (
             "base height, leg reach and prismatic range.",
             _command_model,
             (*body(f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}; 0 means plain Spot (12 joints)"),
-             arg("--out", required=True, metavar="DIR", help="folder to write the two files into"))),
+             path("--out", required=True, metavar="DIR", help="folder to write the two files into"))),
     Command("terrain", "generate one terrain tile, print its statistics, save it or draw it",
             "Generate one 8 m × 8 m terrain tile of KIND, at a difficulty level (1-12, the paper's training ranges) "
             "or at the paper's evaluation parameters.",
@@ -408,8 +425,8 @@ COMMANDS = (
              seed(0, "random seed", metavar="S"),
              arg("--resolution", default=None, metavar="M",
                  help="grid spacing in metres (default: 0.1, and for the evaluation stairs 0.025)"),
-             arg("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)"),
-             arg("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)"))),
+             path("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)"),
+             path("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)"))),
     Command("train", "train one Spot variant with the PPO recipe; resumable",
             "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick (sized for a 2-core "
             "CPU), smoke (a few iterations, for tests). Writes config.json, model/, metrics.csv, tensorboard/ and "
@@ -418,10 +435,10 @@ COMMANDS = (
             (*body(f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}"),
              arg("--preset", default="quick", choices=PRESETS, help="the recipe's size (default quick)"),
              seed(0, "seed of networks, envs and randomisation"),
-             arg("--out", required=True, metavar="RUN_DIR", help="the run directory"),
+             path("--out", required=True, metavar="RUN_DIR", help="the run directory"),
              arg("--backend", default="auto", metavar="B", help=BACKEND_HELP),
              arg("--resume", action="store_true", help="continue from RUN_DIR/checkpoints/latest.npz"),
-             arg("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
+             path("--init-from", metavar="RUN_DIR", help="start from another run's best weights and observation "
                  "statistics (same body and networks), e.g. slopes after flat ground"),
              arg("--set", action="append", default=[], metavar="KEY=VALUE",
                  help=f"change a setting: {SET_EXAMPLES} (repeatable)")),
@@ -449,9 +466,9 @@ COMMANDS = (
             _command_play,
             (RUN_DIR,
              arg("--terrain", required=True, metavar="KIND", help="one evaluation terrain"),
-             arg("--out", metavar="VIDEO.mp4", help="write an MP4 video"),
-             arg("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)"),
-             arg("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "
+             path("--out", metavar="VIDEO.mp4", help="write an MP4 video"),
+             path("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)"),
+             path("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "
                  "the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)"),
              arg("--duration", default="10", metavar="S", help="seconds to render (default 10)"),
              seed(0, "seed of the commands"),
@@ -479,7 +496,7 @@ COMMANDS = (
             _command_export,
             (RUN_DIR,
              arg("--format", default="onnx", choices=("onnx", "numpy"), help="onnx (default) or numpy"),
-             arg("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy"),
+             path("--out", required=True, metavar="FILE", help="policy.onnx, or policy.npz for numpy"),
              checkpoint(note=", as evaluate"),
              POLICY_ACTION),
             starts_jax=True),
@@ -489,7 +506,7 @@ COMMANDS = (
             "stands. Rerunning the same command skips finished runs, resumes interrupted ones from their checkpoint "
             "and retries failed ones; `morphbench sweep --out DIR` alone resumes the sweep in DIR.",
             _command_sweep,
-            (arg("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml"),
+            (path("sweep_file", nargs="?", metavar="SWEEP.toml", help="a sweep definition, e.g. sweeps/paper.toml"),
              *_sweep_axes(),
              arg("--seeds", metavar="S1,S2", help="training seeds (default 0)"),
              arg("--preset", choices=PRESETS, help="the recipe's size (default quick)"),
@@ -498,7 +515,7 @@ COMMANDS = (
              arg("--eval-runs", metavar="N", help=f"evaluation runs per terrain (default {PROTOCOL.runs})"),
              arg("--eval-duration", metavar="S", help=f"seconds per evaluation run (default {PROTOCOL.duration_s:g})"),
              arg("--backend", metavar="B", help=BACKEND_HELP.replace("auto (", "auto (default: ")),
-             arg("--out", required=True, metavar="DIR", help="the sweep directory"),
+             path("--out", required=True, metavar="DIR", help="the sweep directory"),
              arg("--jobs", metavar="N", help="runs at a time (default: one per GPU, or 1 on a CPU)"),
              arg("--executor", default="local", choices=("local", "ray"),
                  help="local child processes (default) or Ray tasks (RAY_ADDRESS or a local Ray)")),
@@ -508,7 +525,7 @@ COMMANDS = (
             "the CoT table as CSV, Markdown and LaTeX, paired comparisons against stroke 0, the CoT-vs-stroke curves "
             "and index.html. Runs trained with different recipes are refused.",
             _command_report,
-            (arg("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: the "
+            (path("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: the "
                  "README's policies, copied to results/shipped/quick/, evaluated and walked there first"),
              arg("--allow-mixed-recipes", action="store_true",
                  help="compare runs even if their recipe hashes differ (the page says so)"))),
@@ -535,6 +552,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    for stream in (sys.stdout, sys.stderr):  # PYTHONIOENCODING=ascii must not turn a '×' into a traceback
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):  # replaced, closed or unusable: left as it is
+            pass
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -545,14 +567,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             environment.check_jax_environment()
         return args.handler(args) or 0
     except MorphbenchError as error:
-        sys.stderr.write(f"morphbench {args.command}: error: {error}\n")
+        sys.stderr.write(f"morphbench {args.command}: error: {_one_line(error)}\n")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         sys.stderr.write(f"morphbench {args.command}: interrupted; what was written is kept (rerun to resume)\n")
         return EXIT_INTERRUPTED
     except OSError as error:  # the file system refused: an unwritable or vanished path, a full disk
         where = f" {error.filename!r}" if error.filename else ""
-        sys.stderr.write(f"morphbench {args.command}: error: cannot use{where}: {error.strerror or error}\n")
+        sys.stderr.write(f"morphbench {args.command}: error: {_one_line(f'cannot use{where}: {error.strerror or error}')}\n")
         return EXIT_BAD_INPUT
 
 

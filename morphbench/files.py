@@ -142,7 +142,9 @@ def existing_output_folder(folder: str | os.PathLike, what: str) -> bool:
     """The checks every output folder gets before anything is written: not a file or a link, no
     link inside, and, if still to be made, makeable. Returns whether it exists already."""
     path = Path(folder)
-    if path.is_symlink() or (path.exists() and not path.is_dir()):
+    if path.is_symlink():  # written through, a link would put the outputs where it points
+        raise MorphbenchError(f"The {what} directory {str(folder)!r} is a symbolic link; give the folder itself.")
+    if path.exists() and not path.is_dir():
         raise MorphbenchError(f"The {what} directory {str(folder)!r} exists and is not a folder.")
     if not path.exists():
         probe_writable(path)

@@ -288,6 +288,20 @@ def _cases() -> list:
 
     add("train-set-twice", [*train, "--stroke", "0", "--set", "iterations=2", "--set", "iterations=3"])
 
+    # Names a user typed: blank paths, line breaks shown in one line, ASCII digits only, no writing through a link.
+    add("model-out-blank", ["model", "--stroke", "0", "--out", ""])
+    add("train-out-blank", ["train", "--stroke", "0", "--preset", "smoke", "--out", " "])
+    add("model-extra-argument-with-newline", ["model", "--stroke", "0", "--out", "{w}/m", "a\nb"])
+    add("evaluate-terrains-newline", ["evaluate", "{w}/run", "--terrains", "fl\nat"], needs=("run",))
+    for value in ("٣", "1_0"):
+        add(f"evaluate-levels-{value!r}", ["evaluate", "{w}/run", "--terrains", "stairs_up", "--levels", value],
+            needs=("run",))
+    add("evaluate-eval-folder-a-link", ["evaluate", "{w}/run", "--terrains", "flat", "--runs", "1", "--duration", "1"],
+        needs=("run",), setup=lambda w: (shutil.rmtree(w / "run/eval", ignore_errors=True),
+                                          _link(w / "run/eval", w / "elsewhere")), expect="is a symbolic link")
+    add("sweep-file-newline-in-name", ["sweep", "{w}/bad\nname.toml", "--out", "{w}/sw"],
+        setup=lambda w: (w / "bad\nname.toml").write_text("strokes_m = [0.0"))
+
     add("export-interface-a-folder", ["export", "{w}/run", "--out", "{w}/p.onnx"], needs=("run",),
         setup=lambda w: (w / "p.json").mkdir(), expect="(the policy's interface): it is a folder or a link")
     for name in ("shipped:nope", "shipped:quick/0-s9", "shipped:quick"):

@@ -56,3 +56,18 @@ def test_a_back_end_this_machine_lacks_or_a_flag_xla_lacks_is_one_sentence_befor
         pytest.skip("this machine has OSMesa")
     assert result.returncode == 2 and "MuJoCo cannot render with MUJOCO_GL=osmesa on this machine" in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "s.png").exists()
+    # glfw without a display: the same one sentence, without glfw's warnings before it.
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run([sys.executable, "-m", "morphbench", "play", str(smoke_run), "--terrain", "flat",
+                             "--duration", "0.1", "--snapshots", str(tmp_path / "s.png")], capture_output=True,
+                            text=True, timeout=600, env={**env, "MUJOCO_GL": "glfw"})
+    if result.returncode == 0:
+        pytest.skip("this machine has a display")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "MuJoCo cannot render with MUJOCO_GL=glfw on this machine" in result.stderr
+
+
+def test_an_ascii_terminal_gets_the_output_escaped_not_a_traceback():
+    result = _morphbench(["terrain", "flat", "--eval"], PYTHONIOENCODING="ascii")
+    assert result.returncode == 0, result.stderr
+    assert "80 \\xd7 80 vertices" in result.stdout  # the grid's '×', escaped

@@ -22,7 +22,7 @@ from morphbench import rundir
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import rollout, run_task, tables
 from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
-from morphbench.files import remove_stale_temporaries, write_atomically
+from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.terrain import generators
 from morphbench.train.policy import load_policy
 
@@ -47,6 +47,7 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
         raise MorphbenchError(f"The ladder climbs the training families ({', '.join(generators.TRAINING_KINDS)}), "
                               f"not {', '.join(unknown) or 'nothing'}.")
     run = rundir.read_run(run)
+    existing_output_folder(run.directory / rundir.EVAL, "evaluation")  # before the rollouts, not after
     checked = Protocol(",".join(kinds), runs, duration_s, seed, which, action).checked()
     policy = load_policy(run, which, action)
     morphology, task = run.body, run_task(run)

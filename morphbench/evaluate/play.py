@@ -172,7 +172,9 @@ def open_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Rend
     """MuJoCo's offscreen renderer, or one sentence when this machine has no such OpenGL platform
     (MUJOCO_GL=glfw without a display, osmesa without its library)."""
     try:
-        return mujoco.Renderer(model, height, width)
+        with warnings.catch_warnings():  # glfw warns (two lines each) before it fails without a display
+            warnings.simplefilter("ignore")
+            return mujoco.Renderer(model, height, width)
     except Exception as error:  # mujoco.FatalError, PyOpenGL's errors, a missing display: all mean the same
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise MorphbenchError(f"MuJoCo cannot render with MUJOCO_GL={os.environ.get('MUJOCO_GL', '(unset)')} on "

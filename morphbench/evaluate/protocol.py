@@ -30,7 +30,7 @@ from morphbench.env.config import CommandConfig
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.knee import knee_excess
 from morphbench.evaluate.settings import Protocol, evaluation_task
-from morphbench.files import remove_stale_temporaries, write_atomically
+from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.morphology import Morphology
 from morphbench.terrain.generators import EVALUATION_KINDS
 from morphbench.train.policy import load_policy
@@ -170,6 +170,7 @@ def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     adapt_policy wraps the loaded policy, for analyses that change what it sees
     (docs/experiments/scripts/blind_scan.py)."""
     run = rundir.read_run(run)
+    existing_output_folder(run.directory / rundir.EVAL, "evaluation")  # before the rollouts, not after
     checked = Protocol(",".join(terrains), runs, duration_s, seed, which, action).checked()
     runs, duration_s, seed = checked.runs, checked.duration_s, checked.seed
     policy = load_policy(run, which, action)

@@ -90,12 +90,12 @@ LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
 
 def parse_levels(text: str) -> tuple[int, ...]:
     """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
-    from morphbench.validate import comma_items
+    from morphbench.validate import comma_items, count as validate_count
 
     items = comma_items(text, "--levels")
-    try:
-        levels = [int(item) for item in items]
-    except ValueError:
+    try:  # validate.count reads ASCII digits only, where int() takes "٣" and "1_0" too
+        levels = [validate_count(item, "ladder level", 1, 12) for item in items]
+    except MorphbenchError:
         raise MorphbenchError(f"--levels takes whole levels 1 to 12, got {text!r}.") from None
     from morphbench.terrain.generators import check_level
 
