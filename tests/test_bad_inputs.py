@@ -8,7 +8,6 @@ file outside it that links point to) byte-for-byte as it was.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -19,6 +18,7 @@ import numpy as np
 import pytest
 
 from conftest import SMOKE_SWEEP_GROUP
+from tree_state import tree_state
 from morphbench.cli import main
 
 BAD_NUMBERS = ["nan", "inf", "-inf", "abc", "", "1e400", "٣", "1_0", "0x10", "--", "1,5"]
@@ -410,24 +410,6 @@ def test_the_battery_is_big_enough():
 # --- running a case ---------------------------------------------------------------------------
 
 
-def _tree(folder: Path) -> dict:
-    """Every entry under folder, links not followed: what it is and, for a file, its bytes' hash."""
-    state = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs + files:
-            path = Path(root) / name
-            key = str(path.relative_to(folder))
-            if path.is_symlink():
-                state[key] = ("link", os.readlink(path))
-            elif path.is_dir():
-                state[key] = ("dir",)
-            elif not path.is_file():  # a FIFO: reading it would block
-                state[key] = ("special", path.lstat().st_mode)
-            else:
-                state[key] = ("file", hashlib.sha1(path.read_bytes()).hexdigest(), path.stat().st_mode)
-    return state
-
-
 @pytest.fixture(scope="module")
 def reported_sweep(killed_sweep):
     out, _, final = killed_sweep
@@ -450,7 +432,7 @@ def test_bad_input_is_one_sentence_exit_2_and_nothing_written(argv, setup, needs
         shutil.copytree(request.getfixturevalue(SOURCES[name]), world / name, symlinks=True)
     if setup is not None:
         setup(world)
-    before = _tree(world)
+    before = tree_state(world)
     capsys.readouterr()
     try:
         code = main([a.replace("{w}", str(world)) for a in argv])
@@ -461,5 +443,5 @@ def test_bad_input_is_one_sentence_exit_2_and_nothing_written(argv, setup, needs
     assert error.count("\n") == 1 and error.endswith("\n") and "Traceback" not in error, error
     if expect:
         assert expect in error
-    assert _tree(world) == before
+    assert tree_state(world) == before
     assert (world / "victim.txt").read_text() == VICTIM_TEXT
