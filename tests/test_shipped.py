@@ -19,9 +19,24 @@ On the hosts tried the benchmark reproduces walk.json to the last digit; a model
 that matters moves a share by several per cent."""
 
 
+SHIPPED_RUNS = [(study, run) for study in shipped.studies() for run in shipped.study_record(study)["runs"]]
+
+
 @pytest.fixture(scope="module")
-def copy(tmp_path_factory):
-    return shipped.materialize("shipped:quick", tmp_path_factory.mktemp("work"), print_fn=lambda _: None)
+def copies(tmp_path_factory):
+    """Each shipped study's working copy, made on first use."""
+    root, made = tmp_path_factory.mktemp("work"), {}
+
+    def copy_of(study: str):
+        if study not in made:
+            made[study] = shipped.materialize(f"shipped:{study}", root, print_fn=lambda _: None)
+        return made[study]
+    return copy_of
+
+
+@pytest.fixture(scope="module")
+def copy(copies):
+    return copies("quick")
 
 
 def test_the_readme_study_is_shipped_small_and_says_how_it_was_trained():
@@ -37,13 +52,13 @@ def test_the_readme_study_is_shipped_small_and_says_how_it_was_trained():
     assert all(c["fell"] == 0 for run in record["documented"].values() for c in run["commands"].values())
 
 
-@pytest.mark.parametrize("run", ["0-s0", "0.15-s0"])
-def test_each_shipped_policy_still_walks_as_documented(copy, run):
+@pytest.mark.parametrize("study, run", SHIPPED_RUNS, ids=[f"{study}/{run}" for study, run in SHIPPED_RUNS])
+def test_each_shipped_policy_still_walks_as_documented(copies, study, run):
     from morphbench.evaluate.walk import walk_benchmark, write_results
 
-    summary = walk_benchmark(copy / "runs" / run, "latest")
-    write_results(copy / "runs" / run, summary)  # for the packing test below
-    documented = shipped.study_record("quick")["documented"][run]
+    summary = walk_benchmark(copies(study) / "runs" / run, "latest")
+    write_results(copies(study) / "runs" / run, summary)  # for the packing test below
+    documented = shipped.study_record(study)["documented"][run]
     measured = shipped.documented_walk(summary)
     assert measured["robots"] == documented["robots"]
     for command, expected in documented["commands"].items():
