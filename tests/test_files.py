@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import os
 import stat
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -155,3 +157,40 @@ def test_a_model_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
     monkeypatch.setattr(files.os, "fdopen", real_fdopen)
     urdf, xml, _ = write_model(Morphology(0.15), tmp_path / "m")
     assert sorted(p.name for p in (tmp_path / "m").iterdir()) == sorted([urdf.name, xml.name])
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A real 24 kB file system (tmpfs): full disks as the kernel makes them, not a mocked write.
+    Mounting needs root; where the machine does not allow it the tests that use it are skipped."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24k", "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("this machine does not let the tests mount a tmpfs")
+    yield disk
+    subprocess.run(["umount", "-l", str(disk)], capture_output=True)
+
+
+def _morphbench_on(cwd, *args):
+    return subprocess.run([sys.executable, "-m", "morphbench", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=300)
+
+
+def test_a_really_full_disk_leaves_whole_files_or_none(small_disk):
+    # The model's URDF (16.5 kB) fits in 24 kB, its MJCF (12.7 kB) does not: neither may appear.
+    result = _morphbench_on(small_disk, "model", "--stroke", "0.15", "--out", "m")
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "No space left on device" in result.stderr
+    assert [p.name for p in small_disk.rglob("*") if p.is_file()] == []
+    # A terrain tile (25.6 kB of heights) on the same disk: no file under the name, no hidden temporary.
+    result = _morphbench_on(small_disk, "terrain", "flat", "--eval", "--save", "x.npz")
+    assert result.returncode == 2 and "No space left on device" in result.stderr, result.stderr
+    assert [p.name for p in small_disk.rglob("*") if p.is_file()] == []
+    # With room, the same commands write whole files (the disk was the only fault).
+    subprocess.run(["mount", "-o", "remount,size=128k", str(small_disk)], check=True)
+    assert _morphbench_on(small_disk, "model", "--stroke", "0.15", "--out", "m").returncode == 0
+    assert _morphbench_on(small_disk, "terrain", "flat", "--eval", "--save", "x.npz").returncode == 0
+    assert sorted(p.name for p in small_disk.rglob("*") if p.is_file()) == sorted(
+        ["spot_stroke_150mm.urdf", "spot_stroke_150mm.xml", "x.npz"])
+    with np.load(small_disk / "x.npz") as saved:
+        assert saved["heights"].shape == (80, 80)
