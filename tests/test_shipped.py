@@ -52,6 +52,18 @@ def test_the_readme_study_is_shipped_small_and_says_how_it_was_trained():
     assert all(c["fell"] == 0 for run in record["documented"].values() for c in run["commands"].values())
 
 
+def test_the_terrain_study_ships_as_the_readme_reports_it():
+    record = shipped.study_record("terrain")
+    assert record["runs"] == ["0-s2", "0.15-s2"]
+    assert record["trained_by"].startswith("morphbench sweep --strokes 0,0.15 --seeds 2 --preset terrain")
+    assert len(record["code"]["commit"]) == 40 and record["code"]["dirty"] is False
+    size = sum(f.stat().st_size for f in (shipped.shipped_root() / "terrain").rglob("*") if f.is_file())
+    assert size < 2_600_000, size  # 4,000 iterations of metrics: about 1 MB per run, packed
+    # The README's terrain rows: the 0.15 m body's seed 2 meets every walking target, plain Spot's does not.
+    assert record["documented"]["0.15-s2"]["met"] is True and record["documented"]["0-s2"]["met"] is False
+    assert record["documented"]["0-s2"]["commands"]["forward"]["fell"] == 16
+
+
 @pytest.mark.parametrize("study, run", SHIPPED_RUNS, ids=[f"{study}/{run}" for study, run in SHIPPED_RUNS])
 def test_each_shipped_policy_still_walks_as_documented(copies, study, run):
     from morphbench.evaluate.walk import walk_benchmark, write_results
