@@ -90,17 +90,14 @@ LADDER_LEVELS = (2, 4, 6, 8, 10, 12)
 
 def parse_levels(text: str) -> tuple[int, ...]:
     """'2,4,6' → (2, 4, 6): whole levels 1..12, each once, in increasing order; one sentence otherwise."""
+    from morphbench.terrain.generators import MAX_LEVEL, MIN_LEVEL
     from morphbench.validate import comma_items, count as validate_count
 
     items = comma_items(text, "--levels")
-    try:  # validate.count reads ASCII digits only, where int() takes "٣" and "1_0" too
-        levels = [validate_count(item, "ladder level", 1, 12) for item in items]
+    try:  # validate.count reads ASCII digits only, where int() takes "٣" and "1_0" too; it bounds the range
+        levels = [validate_count(item, "ladder level", MIN_LEVEL, MAX_LEVEL) for item in items]
     except MorphbenchError:
-        raise MorphbenchError(f"--levels takes whole levels 1 to 12, got {text!r}.") from None
-    from morphbench.terrain.generators import check_level
-
-    for level in levels:
-        check_level(level)
+        raise MorphbenchError(f"--levels takes whole levels {MIN_LEVEL} to {MAX_LEVEL}, got {text!r}.") from None
     if len(set(levels)) != len(levels):
         raise MorphbenchError(f"--levels names a level twice: {text!r}.")
     return tuple(sorted(levels))
