@@ -115,6 +115,8 @@ def _check_record(record: dict[str, Any], path: Path) -> None:
                 raise TypeError("'morphology' and 'stroke_m' disagree")
         validate.seed(record["seed"])
         validate.count(record["observation_size"], "observation size", 1, 100_000)
+        validate.count(record.get("policy_observation_size", record["observation_size"]), "policy observation size",
+                       1, record["observation_size"])
         validate.count(record["action_size"], "action size", 1, 64)
         train = record["train"]
         if not isinstance(train, dict) or not isinstance(train["ppo"], dict):
@@ -147,7 +149,9 @@ class RunRecord:
     ppo_settings: tuple[tuple[str, Any], ...]
     """The run's PPOConfig fields."""
     observation_size: int
+    """What the training env gave both networks; the policy read its first policy_observation_size."""
     action_size: int
+    policy_observation_size: int
     record: Mapping[str, Any] = dataclasses.field(repr=False, compare=False)
     """The whole config.json, for what is not a field here (provenance, the recipe's other parts)."""
 
@@ -177,6 +181,7 @@ def read_run(run: RunLike) -> RunRecord:
                                            for key, value in record["train"]["task_overrides"])),
                ppo_settings=tuple((key, _as_config_value(value)) for key, value in record["train"]["ppo"].items()),
                observation_size=int(record["observation_size"]), action_size=int(record["action_size"]),
+               policy_observation_size=int(record.get("policy_observation_size", record["observation_size"])),
                record=record)
 
 

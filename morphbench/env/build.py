@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from typing import Any
 
 import morphbench._quiet_mjx  # noqa: F401, I001  (first: silences mjx's Warp notice before brax or mjx load it)
@@ -46,6 +48,7 @@ def make_env(
     *,
     threads: int | None = None,
     robots: int | None = None,
+    privileged_critic: bool = False,
     **overrides: Any,
 ) -> LocomotionEnv:
     """The locomotion task for a body: a `Morphology`, or a prismatic stroke in m (plain Spot's
@@ -55,6 +58,7 @@ def make_env(
     at `terrain_level`), or 'eval:KIND' (the evaluation tiling). backend: 'auto', 'mjx', 'mujoco' or
     'warp'. seed: draws the randomised worlds. threads: MuJoCo C's threads. robots: how many robots
     are stepped at once, which the 'warp' backend sizes its contact buffer for (required there).
+    privileged_critic: append the value network's own observation (`observation_parts`).
     overrides: TaskConfig fields, dotted for sections (e.g. `**{"noise.enabled": False}`).
     """
     config = check_task(apply_overrides(TaskConfig(), overrides))
@@ -75,7 +79,10 @@ def make_env(
         resolve_backend(backend), model, pool, config.substeps(layout.physics_dt_s),
         layout.base_body, layout.terrain_geom, threads, robots,
     )
-    return LocomotionEnv(layout, terrain_map, physics, config, model.key_qpos[0], len(pool), curriculum)
+    # Each variant's world as the critic may read it: ground friction, kg added to the base.
+    worlds = np.stack([pool.friction, pool.base_mass_kg - model.body_mass[layout.base_body]], axis=-1)
+    return LocomotionEnv(layout, terrain_map, physics, config, model.key_qpos[0], worlds, curriculum,
+                          privileged_critic)
 
 
 def wrap_for_training(env: LocomotionEnv, episode_length: int | None = None, action_repeat: int = 1,

@@ -24,7 +24,7 @@ from brax.envs.base import Env, State
 from morphbench.env import kinematics
 from morphbench.env.config import TaskConfig
 from morphbench.env.curriculum import commanded_step, next_level
-from morphbench.env.observation import assemble, observation_parts, observation_size, part_slices
+from morphbench.env.observation import CRITIC, assemble, observation_parts, observation_size, part_slices, policy_size
 from morphbench.env.physics import PhysicsBackend
 from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
 from morphbench.env.scene import SceneLayout
@@ -52,8 +52,9 @@ class LocomotionEnv(Env):
         physics: PhysicsBackend,
         config: TaskConfig,
         home_qpos: np.ndarray,
-        num_variants: int,
+        worlds: np.ndarray,
         curriculum: bool,
+        privileged_critic: bool = False,
     ):
         self.layout = layout
         self.terrain = terrain
@@ -61,8 +62,11 @@ class LocomotionEnv(Env):
         self.config = config
         self.curriculum = curriculum
         self._home_qpos = jnp.asarray(home_qpos, jnp.float32)
-        self._num_variants = num_variants
-        self._parts = observation_parts(layout.nu, config)
+        self._worlds = jnp.asarray(worlds, jnp.float32)
+        """[variants, 2]: each randomised world's ground friction and kg added to the base."""
+        self._num_variants = len(worlds)
+        self.privileged_critic = privileged_critic
+        self._parts = observation_parts(layout.nu, config, privileged_critic)
         self._field = HeightFieldArrays.from_heightfield(terrain.heightfield)
         self._scan_offsets = jnp.asarray(ScanGrid().offsets_m(), jnp.float32)
         self._spawn = jnp.asarray(terrain.spawn_origins_m, jnp.float32)
@@ -86,6 +90,11 @@ class LocomotionEnv(Env):
     @property
     def observation_size(self) -> int:
         return observation_size(self._parts)
+
+    @property
+    def policy_observation_size(self) -> int:
+        """The policy's inputs, the observation's first entries; the rest is the critic's."""
+        return policy_size(self._parts)
 
     @property
     def home_qpos(self) -> jax.Array:
@@ -198,7 +207,8 @@ class LocomotionEnv(Env):
         metrics = {**self._zero_metrics(), **metrics}
         physics = PhysicsState(qpos, qvel, sensors)
         safe = jax.tree.map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), physics)
-        obs = self._observe(safe.qpos, safe.qvel, command, action, noise_key, jnp.where(jnp.isfinite(scan), scan, 0.0))
+        obs = self._observe(safe.qpos, safe.qvel, command, action, info["variant"], noise_key,
+                            jnp.where(jnp.isfinite(scan), scan, 0.0))
         info = {
             **info,
             "rng": rng,
@@ -286,7 +296,7 @@ class LocomotionEnv(Env):
         push = jnp.zeros(self.layout.nv).at[0:2].set(speed * jnp.array([jnp.cos(angle), jnp.sin(angle)]))
         return jnp.where(due, push, 0.0)
 
-    def _observe(self, qpos, qvel, command, last_action, rng, scan=None) -> jax.Array:
+    def _observe(self, qpos, qvel, command, last_action, variant, rng, scan=None) -> jax.Array:
         """The observation; `scan` may be passed in when the caller has already taken it."""
         quat = qpos[3:7] / jnp.linalg.norm(qpos[3:7])
         if scan is None:
@@ -301,6 +311,9 @@ class LocomotionEnv(Env):
             "base_ang_vel": qvel[3:6],
             "heights": jnp.clip(scan - self.config.height_obs_offset_m, -1.0, 1.0),
         }
+        if self.privileged_critic:
+            values.update({CRITIC + name: value for name, value in values.items()})
+            values[CRITIC + "friction"], values[CRITIC + "added_mass"] = self._worlds[variant]
         return assemble(self._parts, values, rng)
 
     def _start_episode(self, rng, row, col, metrics) -> State:
@@ -335,7 +348,7 @@ class LocomotionEnv(Env):
             "commanded_yaw": heading,
         }
         physics = PhysicsState(qpos, qvel, jnp.zeros(self.layout.nsensordata))
-        obs = self._observe(qpos, qvel, command, info["last_action"], noise_key)
+        obs = self._observe(qpos, qvel, command, info["last_action"], variant, noise_key)
         return State(physics, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
 
     def restart_if_done(self, state: State, rng: jax.Array) -> State:

@@ -12,6 +12,11 @@
 | heights | 231 | clip(base z − ground − 0.5 m, −1, 1) on the 21 × 11 scan [m] |
 
 With n = 16 joints: 3 + 3·16 + 9 + 231 = 291; with n = 12: 279 (the paper's sizes).
+
+With an asymmetric critic (`PPOConfig.privileged_critic`) the value network's parts follow, named `critic_…`: the
+parts above without noise (but the command and the last action, which carry none), then the
+robot's world, `critic_friction` (ground friction coefficient) and `critic_added_mass` (kg added
+to the base, × 0.2). The policy reads only the vector's first `policy_size` entries.
 """
 
 from __future__ import annotations
@@ -37,7 +42,7 @@ class ObservationPart:
     """Amplitude of one uniform offset shared by all the part's elements, drawn every step (0: none)."""
 
 
-def observation_parts(num_joints: int, config: TaskConfig) -> tuple[ObservationPart, ...]:
+def observation_parts(num_joints: int, config: TaskConfig, privileged_critic: bool = False) -> tuple[ObservationPart, ...]:
     scales = dict(config.observation_scales)
     noise: NoiseConfig = config.noise
     sizes_and_noise = (
@@ -51,15 +56,30 @@ def observation_parts(num_joints: int, config: TaskConfig) -> tuple[ObservationP
         ("heights", ScanGrid().size, noise.height_m),
     )
     offsets = {"heights": noise.height_offset_m}
-    return tuple(
+    policy_parts = tuple(
         ObservationPart(name, size, scales[name], amplitude if noise.enabled else 0.0,
                         offsets.get(name, 0.0) if noise.enabled else 0.0)
         for name, size, amplitude in sizes_and_noise
     )
+    if not privileged_critic:
+        return policy_parts
+    clean = tuple(ObservationPart(CRITIC + part.name, part.size, part.scale, 0.0) for part in policy_parts
+                  if part.name not in ("command", "last_action"))
+    world = (ObservationPart(CRITIC + "friction", 1, 1.0, 0.0), ObservationPart(CRITIC + "added_mass", 1, 0.2, 0.0))
+    return policy_parts + clean + world
+
+
+CRITIC = "critic_"
+"""The prefix of the parts only the value network reads."""
 
 
 def observation_size(parts: tuple[ObservationPart, ...]) -> int:
     return sum(part.size for part in parts)
+
+
+def policy_size(parts: tuple[ObservationPart, ...]) -> int:
+    """The policy's inputs: the parts before the critic's."""
+    return sum(part.size for part in parts if not part.name.startswith(CRITIC))
 
 
 def part_slices(parts: tuple[ObservationPart, ...]) -> dict[str, slice]:

@@ -34,9 +34,10 @@ def policy_arrays(run: rundir.RunLike, which: str = "best") -> dict[str, np.ndar
     layers = state.params.policy["params"]
     names = sorted((n for n in layers if n.startswith("hidden_")), key=lambda n: int(n.split("_")[-1]))
     min_std, var_scale = spread_constants(network.parametric_action_distribution)
+    inputs = layers[names[0]]["kernel"].shape[0]  # the policy's part; an asymmetric critic read more
     arrays = {
-        "obs_mean": np.asarray(state.normalizer_params.mean),
-        "obs_std": np.asarray(state.normalizer_params.std),
+        "obs_mean": np.asarray(state.normalizer_params.mean)[:inputs],
+        "obs_std": np.asarray(state.normalizer_params.std)[:inputs],
         "normalize": np.asarray(config.normalize_observations),
         "activation": np.asarray(config.activation),
         "action_size": np.asarray(record["action_size"]),

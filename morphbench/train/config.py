@@ -58,6 +58,11 @@ class PPOConfig:
     the same in every state, starting at initial_action_std, as rsl_rl's policy)."""
     initial_action_std: float = 0.7
     """The spread before the tanh at the start, with action_std='parameter'."""
+    privileged_critic: bool = False
+    """An asymmetric critic: the value network also reads the state without noise (joints,
+    gravity, base velocities, the height scan) and the robot's world (ground friction, mass added
+    to the base), appended to the observation in training; the policy reads the paper's
+    observation alone, so it runs wherever the plain one does (docs/learning.md)."""
 
     @property
     def batch_size(self) -> int:
@@ -276,8 +281,11 @@ def warmup_task_config(config: TrainConfig) -> TaskConfig:
 def recipe(config: TrainConfig) -> dict[str, Any]:
     """Every learning setting that must be identical across morphologies: PPO, run length,
     terrain and the whole resolved task (rewards, noise, randomisation, curriculum), not the body."""
+    ppo = dataclasses.asdict(config.ppo)
+    if not config.ppo.privileged_critic:  # absent when off, so runs from before it keep their hash
+        del ppo["privileged_critic"]
     settings = {
-        "ppo": dataclasses.asdict(config.ppo),
+        "ppo": ppo,
         "iterations": config.iterations,
         "terrain": config.terrain,
         "task": dataclasses.asdict(task_config(config)),

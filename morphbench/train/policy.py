@@ -40,7 +40,7 @@ def load_run(run: RunLike, which: str):
     """The checkpoint's training state, with the run's record, PPO config and network."""
     run = rundir.read_run(run)
     config = _ppo_config(run)
-    network = make_network(run.observation_size, run.action_size, config)
+    network = make_network(run.observation_size, run.action_size, config, run.policy_observation_size)
     template = initial_training_state(network, make_optimizer(config), run.observation_size, 0)
     state = checkpoint.load_acting_state(run.checkpoint(which), template)
     return state, run.record, config, network

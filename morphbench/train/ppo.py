@@ -43,20 +43,36 @@ class TrainingState(NamedTuple):
     key: jax.Array
 
 
-def make_network(observation_size: int, action_size: int, config: PPOConfig) -> ppo_networks.PPONetworks:
+def make_network(observation_size: int, action_size: int, config: PPOConfig,
+                 policy_observation_size: int | None = None) -> ppo_networks.PPONetworks:
+    """The value network reads the whole observation; the policy its first policy_observation_size
+    entries (all of them by default), normalised by their part of the same running statistics. The
+    policy takes the whole observation or its own part alone, as evaluation gives it."""
     normalize = running_statistics.normalize if config.normalize_observations else (lambda x, y: x)
-    networks = ppo_networks.make_ppo_networks(
-        observation_size,
-        action_size,
-        preprocess_observations_fn=normalize,
-        policy_hidden_layer_sizes=config.policy_hidden_layers,
-        value_hidden_layer_sizes=config.value_hidden_layers,
-        activation=ACTIVATIONS[config.activation],
-    )
+    policy_size = observation_size if policy_observation_size is None else policy_observation_size
+    policy_normalize = normalize
+    if policy_size != observation_size:
+        def policy_normalize(obs, stats):
+            own = stats.replace(mean=stats.mean[:policy_size], std=stats.std[:policy_size])
+            return normalize(obs[..., :policy_size], own)
+
+    def brax_networks_for(size, preprocess):
+        return ppo_networks.make_ppo_networks(
+            size,
+            action_size,
+            preprocess_observations_fn=preprocess,
+            policy_hidden_layer_sizes=config.policy_hidden_layers,
+            value_hidden_layer_sizes=config.value_hidden_layers,
+            activation=ACTIVATIONS[config.activation],
+        )
+
+    networks = brax_networks_for(observation_size, normalize)
     if config.action_std == "network":
-        return networks
+        if policy_size == observation_size:
+            return networks
+        return networks.replace(policy_network=brax_networks_for(policy_size, policy_normalize).policy_network)
     return networks.replace(policy_network=_mean_and_learned_spread(
-        observation_size, action_size, config, normalize, networks.parametric_action_distribution))
+        policy_size, action_size, config, policy_normalize, networks.parametric_action_distribution))
 
 
 def spread_constants(distribution) -> tuple[float, float]:
@@ -124,18 +140,23 @@ def initial_training_state(network, optimizer, observation_size: int, seed: int,
                          jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), key)
 
 
-def open_scan(state: TrainingState, scan: slice, spread: float) -> TrainingState:
+def open_scan(state: TrainingState, scan: slice, spread: float, critic_scan: slice | None = None) -> TrainingState:
     """The state for training on terrain after flat ground (`WarmupStage`): both networks'
     first-layer weights from the scan set to zero, so the policy starts as the flat one, blind;
     the scan's observation spread set to `spread` (in observation units) and its summed variance
     to match, so the running statistics go on from there. The scan's mean (the plane's reading)
-    stays, so a plane still reads zero."""
-    params = ppo_losses.PPONetworkParams(policy=_without_inputs(state.params.policy, scan),
-                                         value=_without_inputs(state.params.value, scan))
+    stays, so a plane still reads zero. critic_scan: the value network's own noise-free scan
+    (`TaskConfig.privileged_critic`), opened the same way."""
+    value_scans = (scan,) if critic_scan is None else (scan, critic_scan)
+    value = state.params.value
+    for inputs in value_scans:
+        value = _without_inputs(value, inputs)
+    params = ppo_losses.PPONetworkParams(policy=_without_inputs(state.params.policy, scan), value=value)
     stats = state.normalizer_params
     count = jnp.float32(stats.count.hi) * jnp.float32(2.0**32) + jnp.float32(stats.count.lo)
-    stats = stats.replace(std=stats.std.at[scan].set(spread),
-                          summed_variance=stats.summed_variance.at[scan].set(spread**2 * count))
+    for inputs in value_scans:
+        stats = stats.replace(std=stats.std.at[inputs].set(spread),
+                              summed_variance=stats.summed_variance.at[inputs].set(spread**2 * count))
     return state._replace(params=params, normalizer_params=stats)
 
 
@@ -149,7 +170,7 @@ class Learner:
 
     def __init__(self, env, config: PPOConfig):
         self.env, self.config = env, config
-        self.network = make_network(env.observation_size, env.action_size, config)
+        self.network = make_network(env.observation_size, env.action_size, config, env.policy_observation_size)
         self.make_policy = ppo_networks.make_inference_fn(self.network)
         self.optimizer = make_optimizer(config)
         loss = functools.partial(

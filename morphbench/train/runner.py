@@ -17,6 +17,7 @@ import numpy as np
 
 from morphbench import rundir
 from morphbench.env import make_env, wrap_for_training
+from morphbench.env.observation import CRITIC
 from morphbench.errors import MorphbenchError
 from morphbench.files import open_no_follow, remove_stale_temporaries, write_text_atomically
 from morphbench.model import write_model
@@ -42,6 +43,7 @@ def config_record(morphology: Morphology, config: TrainConfig, seed: int, backen
         "recipe_hash": recipe_hash(config),
         "backend": backend,
         "observation_size": env.observation_size,
+        "policy_observation_size": env.policy_observation_size,
         "action_size": env.action_size,
         "total_mass_kg": env.layout.total_mass_kg,
         "env_steps_per_iteration": config.ppo.env_steps_per_iteration,
@@ -188,8 +190,8 @@ def train(
     def stage_env(warming_up: bool):
         terrain, overrides = ((config.warmup.terrain, config.warmup.task_overrides) if warming_up
                               else (config.terrain, config.task_overrides))
-        return make_env(morphology, terrain, backend, seed,
-                        robots=config.ppo.num_envs, **dict(overrides))
+        return make_env(morphology, terrain, backend, seed, robots=config.ppo.num_envs,
+                        privileged_critic=config.ppo.privileged_critic, **dict(overrides))
 
     env = stage_env(warming_up=warmup_end > 0)
     record = config_record(morphology, config, seed, env.backend, env)
@@ -241,8 +243,10 @@ def train(
             terrain_env = stage_env(warming_up=False)
             scale = dict(terrain_env.config.observation_scales)["heights"]
             print_fn(f"iteration {warmup_end}: warm-up on {config.warmup.terrain} done; training on {config.terrain}")
+            slices = terrain_env.observation_slices
             return (Learner(wrap_for_training(terrain_env), config.ppo),
-                    open_scan(state, terrain_env.observation_slices["heights"], scale * config.warmup.scan_spread_m))
+                    open_scan(state, slices["heights"], scale * config.warmup.scan_spread_m,
+                              slices.get(CRITIC + "heights")))
 
         if warmup_end and start_iteration >= warmup_end:
             if start_iteration == warmup_end:
