@@ -379,3 +379,95 @@ def test_one_writer_per_run_a_second_training_or_an_evaluation_is_refused(tmp_pa
                             "--runs", "1", "--duration", "1"], capture_output=True, text=True, timeout=600)
     assert after.returncode == 0, after.stderr[-2000:]
     assert (run / "eval" / "cot.csv").exists()
+
+
+def test_the_shipped_studies_keep_their_recipe_hash():
+    # A setting added later (ppo.privileged_critic) is hashed only when on, so the presets still
+    # hash as the runs they trained.
+    for study in ("quick", "terrain"):
+        for config_path in (Path(__file__).parents[1] / "morphbench" / "policies" / study / "runs").glob("*/config.json"):
+            record = json.loads(config_path.read_text())
+            assert recipe_hash(resolve_config(record["preset"])) == record["recipe_hash"], config_path
+    assert recipe_hash(resolve_config("terrain", {"ppo.privileged_critic": True})) != recipe_hash(resolve_config("terrain"))
+
+
+def test_the_privileged_critic_reads_the_clean_state_and_the_world_and_the_policy_does_not():
+    config = resolve_config("smoke", {"ppo.privileged_critic": True, "ppo.action_std": "parameter"})
+    plain_env = make_env(0.15, "curriculum", "mujoco", 0)
+    env = make_env(0.15, "curriculum", "mujoco", 0, privileged_critic=True, **{"noise.enabled": False})
+    noisy = make_env(0.15, "curriculum", "mujoco", 0, privileged_critic=True)
+    assert env.policy_observation_size == plain_env.observation_size == 291
+    # The parts with noise again, noise-free (16 joints: 16 + 16 + 3 + 3 + 3 + 231), then friction and mass.
+    assert env.observation_size == 291 + 272 + 2
+    slices = env.observation_slices
+    state = env.reset(jax.random.PRNGKey(3))
+    obs = np.asarray(state.obs)
+    for name in ("joint_pos", "joint_vel", "gravity", "base_lin_vel", "base_ang_vel", "heights"):
+        np.testing.assert_array_equal(obs[slices["critic_" + name]], obs[slices[name]])
+    noisy_obs = np.asarray(noisy.reset(jax.random.PRNGKey(3)).obs)
+    np.testing.assert_array_equal(noisy_obs[291:], obs[291:])  # the same robot, its critic part noise-free
+    assert np.abs(noisy_obs[slices["heights"]] - obs[slices["heights"]]).max() > 0.1  # the policy's is not
+    # The world is the variant's: friction in the randomised range, kg added to the base × 0.2.
+    variant = int(state.info["variant"])
+    friction, added = obs[slices["critic_friction"]][0], obs[slices["critic_added_mass"]][0] / 0.2
+    assert 0.3 <= friction <= 1.25 and -5.0 <= added <= 5.0
+    assert [friction, added] == pytest.approx(np.asarray(env._worlds[variant]).tolist(), abs=1e-6)
+
+    learner = Learner(wrap_for_training(env), config.ppo)
+    state = learner.init(0)
+    assert state.params.policy["params"]["hidden_0"]["kernel"].shape[0] == 291
+    assert state.params.value["params"]["hidden_0"]["kernel"].shape[0] == 565
+    network, params = learner.network, state.params
+    full = jnp.asarray(np.random.default_rng(0).normal(size=(4, 565)), jnp.float32)
+    other_critic = full.at[:, 291:].add(1.0)
+    policy = lambda o: network.policy_network.apply(state.normalizer_params, params.policy, o)  # noqa: E731
+    value = lambda o: network.value_network.apply(state.normalizer_params, params.value, o)  # noqa: E731
+    # The policy reads its own part: the same for the whole vector, the part alone or another critic part.
+    np.testing.assert_array_equal(policy(full), policy(full[:, :291]))
+    np.testing.assert_array_equal(policy(full), policy(other_critic))
+    assert np.abs(np.asarray(value(full) - value(other_critic))).min() > 0
+
+
+def test_opening_the_scan_opens_the_critics_scan_too():
+    from morphbench.train.ppo import open_scan
+
+    config = resolve_config("smoke", {"ppo.privileged_critic": True, "ppo.action_std": "parameter"})
+    env = make_env(0.0, "curriculum", "mujoco", 0, privileged_critic=True)
+    state = Learner(wrap_for_training(env), config.ppo).init(0)
+    slices = env.observation_slices
+    opened = open_scan(state, slices["heights"], 0.5, slices["critic_heights"])
+    policy_first = np.asarray(opened.params.policy["params"]["hidden_0"]["kernel"])
+    value_first = np.asarray(opened.params.value["params"]["hidden_0"]["kernel"])
+    for first, scans in ((policy_first, [slices["heights"]]), (value_first, [slices["heights"], slices["critic_heights"]])):
+        for scan in scans:
+            assert np.all(first[scan] == 0)
+        assert np.all(first[: slices["heights"].start] != 0)
+    assert np.all(value_first[slices["critic_friction"]] != 0)
+    std = np.asarray(opened.normalizer_params.std)
+    assert np.all(std[slices["heights"]] == 0.5) and np.all(std[slices["critic_heights"]] == 0.5)
+    assert np.all(std[slices["critic_friction"]] == np.asarray(state.normalizer_params.std)[slices["critic_friction"]])
+
+
+def test_a_run_with_a_privileged_critic_evaluates_and_exports_on_the_policys_observation(tmp_path):
+    # Warm-up then the map (the scan opened in both networks), then every reader of the run: they
+    # build the evaluation's env, which gives the paper's observation alone.
+    from morphbench import rundir
+    from morphbench.evaluate.protocol import evaluation_env, run_task
+
+    run_dir = tmp_path / "critic"
+    assert main(["train", "--stroke", "0", "--preset", "smoke", "--out", str(run_dir), "--backend", "mujoco",
+                 "--set", "ppo.privileged_critic=true", "--set", "terrain=curriculum",
+                 "--set", "warmup.iterations=2", "--set", "iterations=4"]) == 0
+    run = rundir.read_run(run_dir)
+    assert (run.observation_size, run.policy_observation_size) == (279 + 264 + 2, 279)
+    env, reset, step, _ = evaluation_env(run.body, "eval:smooth_slope", 0, run_task(run))
+    assert env.observation_size == 279
+    policy = load_policy(run_dir, "latest")
+    state = reset(jax.random.split(jax.random.PRNGKey(0), 2))
+    for _ in range(3):
+        action = policy(state.obs)
+        assert action.shape == (2, 12) and np.all(np.isfinite(np.asarray(action)))
+        state = step(state, action)
+    path = export_numpy(run_dir, tmp_path / "policy.npz", "latest")
+    obs = np.asarray(state.obs)
+    np.testing.assert_allclose(NumpyPolicy(path)(obs), np.asarray(policy(state.obs)), atol=1e-5)
