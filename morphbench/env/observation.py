@@ -13,10 +13,10 @@
 
 With n = 16 joints: 3 + 3·16 + 9 + 231 = 291; with n = 12: 279 (the paper's sizes).
 
-With an asymmetric critic (`PPOConfig.privileged_critic`) the value network's parts follow, named `critic_…`: the
-parts above without noise (but the command and the last action, which carry none), then the
-robot's world, `critic_friction` (ground friction coefficient) and `critic_added_mass` (kg added
-to the base, × 0.2). The policy reads only the vector's first `policy_size` entries.
+With an asymmetric critic (`PPOConfig.privileged_critic`) the value network's parts follow,
+named `critic_…`: the parts above that carry noise, without it, then the robot's world,
+`critic_friction` (ground friction coefficient) and `critic_added_mass` (kg added to the base,
+× 0.2). The policy reads only the vector's first `policy_size` entries.
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ class ObservationPart:
     """Amplitude of one uniform offset shared by all the part's elements, drawn every step (0: none)."""
 
 
-def observation_parts(num_joints: int, config: TaskConfig, privileged_critic: bool = False) -> tuple[ObservationPart, ...]:
+def observation_parts(num_joints: int, config: TaskConfig,
+                      privileged_critic: bool = False) -> tuple[ObservationPart, ...]:
     scales = dict(config.observation_scales)
     noise: NoiseConfig = config.noise
     sizes_and_noise = (
