@@ -146,7 +146,7 @@ def open_scan(state: TrainingState, scan: slice, spread: float, critic_scan: sli
     the scan's observation spread set to `spread` (in observation units) and its summed variance
     to match, so the running statistics go on from there. The scan's mean (the plane's reading)
     stays, so a plane still reads zero. critic_scan: the value network's own noise-free scan
-    (`TaskConfig.privileged_critic`), opened the same way."""
+    (`PPOConfig.privileged_critic`), opened the same way."""
     value_scans = (scan,) if critic_scan is None else (scan, critic_scan)
     value = state.params.value
     for inputs in value_scans:
