@@ -270,6 +270,14 @@ def test_scan_weights_can_start_at_zero_and_nothing_else_changes():
         for name in ("hidden_1", "hidden_2"):
             np.testing.assert_array_equal(zero_net["params"][name]["kernel"], random_net["params"][name]["kernel"])
     assert recipe_hash(dataclasses.replace(config, ppo=zero_config)) != recipe_hash(config)
+    # With an asymmetric critic the value network's own scan starts at zero too.
+    critic_env = make_env(0.0, config.terrain, "mujoco", 0, privileged_critic=True, **dict(config.task_overrides))
+    critic_zero = Learner(wrap_for_training(critic_env), dataclasses.replace(zero_config, privileged_critic=True)).init(0)
+    value_first = np.asarray(critic_zero.params.value["params"]["hidden_0"]["kernel"])
+    critic_slices = critic_env.observation_slices
+    assert np.all(value_first[critic_slices["heights"]] == 0) and np.all(value_first[critic_slices["critic_heights"]] == 0)
+    assert np.all(value_first[critic_slices["critic_gravity"]] != 0)
+    assert np.all(np.asarray(critic_zero.params.policy["params"]["hidden_0"]["kernel"])[scan] == 0)
 
 
 def test_missing_and_corrupt_checkpoints_are_clear_errors(smoke_run, tmp_path, capsys):

@@ -26,6 +26,7 @@ from brax.training.agents.ppo import networks as ppo_networks
 from brax.training.agents.ppo import optimizer as ppo_optimizer
 from brax.training.types import Transition
 
+from morphbench.env.observation import CRITIC
 from morphbench.train.config import ACTIVATION_NAMES, PPOConfig
 
 ACTIVATIONS = {name: getattr(nn, name) for name in ACTIVATION_NAMES}  # flax.linen names them alike
@@ -124,8 +125,9 @@ def _without_inputs(network_params, inputs: slice):
 
 
 def initial_training_state(network, optimizer, observation_size: int, seed: int,
-                           zero_inputs: slice | None = None) -> TrainingState:
-    """zero_inputs: observation entries whose first-layer weights start at zero in both networks."""
+                           zero_inputs: slice | None = None, critic_zero_inputs: slice | None = None) -> TrainingState:
+    """zero_inputs: observation entries whose first-layer weights start at zero in both networks;
+    critic_zero_inputs: more of them in the value network alone (its own scan, `privileged_critic`)."""
     key = jax.random.PRNGKey(seed)
     key, policy_key, value_key = jax.random.split(key, 3)
     params = ppo_losses.PPONetworkParams(
@@ -135,6 +137,9 @@ def initial_training_state(network, optimizer, observation_size: int, seed: int,
     if zero_inputs is not None:
         params = ppo_losses.PPONetworkParams(policy=_without_inputs(params.policy, zero_inputs),
                                              value=_without_inputs(params.value, zero_inputs))
+    if critic_zero_inputs is not None:
+        params = ppo_losses.PPONetworkParams(policy=params.policy,
+                                             value=_without_inputs(params.value, critic_zero_inputs))
     normalizer = running_statistics.init_state(specs.Array((observation_size,), jnp.float32))
     return TrainingState(optimizer.init(params), params, normalizer,
                          jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), key)
@@ -189,8 +194,11 @@ class Learner:
         self.reset_envs = lambda key: (reset(jax.random.split(key, config.num_envs)), jnp.zeros(config.num_envs))
 
     def init(self, seed: int) -> TrainingState:
-        scan = self.env.observation_slices["heights"] if self.config.scan_weights_start_at_zero else None
-        return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed, scan)
+        if not self.config.scan_weights_start_at_zero:
+            return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed)
+        slices = self.env.observation_slices
+        return initial_training_state(self.network, self.optimizer, self.env.observation_size, seed,
+                                      slices["heights"], slices.get(CRITIC + "heights"))
 
     def policy_params(self, state: TrainingState):
         return policy_params(state)
