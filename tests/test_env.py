@@ -366,3 +366,32 @@ def test_a_rod_on_the_ground_is_a_leg_contact_on_both_engines(flat_mjx, flat_muj
         assert touching[0].tolist() == [False, True, False, True]  # fl, fr, hl, hr
         assert not touching[1].any()  # robot 1 stands on its feet
         assert float(state.metrics["reward/collision"][0]) < 0.0
+
+
+def test_swing_peak_is_each_flights_highest_clearance_above_the_ground(flat_mujoco, curriculum_env):
+    """info["swing_peak_m"] (what rewards.feet_swing_height charges at touch-down) is the running
+    maximum of the foot sphere's lowest point above the ground under it, restarted on contact."""
+    from morphbench.terrain.scan import terrain_height
+
+    for runner, robots in ((flat_mujoco[0.15], FLAT_ROBOTS), (curriculum_env, CURRICULUM_ROBOTS)):
+        env, layout = runner.env, runner.env.layout
+        state = runner.start(robots)
+        expected, last_contact, peaks = np.zeros((robots, 4)), np.zeros((robots, 4), bool), []
+        for i in range(120):  # bound on every joint, flipping every 0.25 s: the feet leave the ground
+            state = runner.step(state, jnp.full((robots, env.action_size), 1.0 if i // 12 % 2 else -1.0))
+            sensors = np.asarray(state.pipeline_state.sensordata)
+            feet = sensors[:, layout.foot_pos_adr]
+            ground = np.asarray(terrain_height(env._field, jnp.asarray(feet[..., :2])))
+            clearance = feet[..., 2] - layout.foot_radius_m - ground
+            contact = sensors[:, layout.foot_contact_adr] > 0
+            expected = np.maximum(expected, clearance)
+            peaks += list(expected[(contact | last_contact) & (expected > 0)])  # flights ending now
+            expected = np.where(contact | last_contact, 0.0, expected)
+            last_contact = contact
+            restarted = (np.asarray(state.done) > 0) & env.config.auto_reset
+            expected[restarted], last_contact[restarted] = 0.0, False
+            live = ~restarted
+            np.testing.assert_allclose(np.asarray(state.info["swing_peak_m"])[live], expected[live], atol=1e-5)
+        assert len(peaks) > robots and np.median(peaks) > 0.01
+        standing = clearance[contact]
+        assert np.all(np.abs(standing) < 0.02)  # a foot in contact is at the ground, give or take its sink

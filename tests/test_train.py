@@ -22,7 +22,7 @@ from morphbench.cli import main
 from morphbench.env import make_env, wrap_for_training
 from morphbench.errors import MorphbenchError
 from morphbench.train import checkpoint
-from morphbench.train.config import resolve_config, recipe_hash
+from morphbench.train.config import recipe_hash, resolve_config, task_config, warmup_task_config
 from morphbench.evaluate.export import NumpyPolicy, export_numpy, export_policy
 from morphbench.train.policy import load_policy, load_training_state, squashed_mean
 from morphbench.train.ppo import Learner
@@ -390,13 +390,28 @@ def test_one_writer_per_run_a_second_training_or_an_evaluation_is_refused(tmp_pa
 
 
 def test_the_shipped_studies_keep_their_recipe_hash():
-    # A setting added later (ppo.privileged_critic) is hashed only when on, so the presets still
-    # hash as the runs they trained.
+    # A setting added later (config.LATER_SETTINGS) is hashed only when it differs from what the
+    # shipped runs trained with, so the presets still hash as those runs.
     for study in ("quick", "terrain"):
         for config_path in (Path(__file__).parents[1] / "morphbench" / "policies" / study / "runs").glob("*/config.json"):
             record = json.loads(config_path.read_text())
             assert recipe_hash(resolve_config(record["preset"])) == record["recipe_hash"], config_path
-    assert recipe_hash(resolve_config("terrain", {"ppo.privileged_critic": True})) != recipe_hash(resolve_config("terrain"))
+    terrain = recipe_hash(resolve_config("terrain"))
+    for later in ({"ppo.privileged_critic": True}, {"task.rewards.feet_swing_height": -0.05},
+                  {"warmup.task.rewards.feet_swing_height": -0.05}, {"task.feet_swing_height_target_m": 0.12}):
+        assert recipe_hash(resolve_config("terrain", later)) != terrain, later
+    assert recipe_hash(resolve_config("terrain", {"task.rewards.feet_swing_height": 0.0})) == terrain
+
+
+def test_warmup_task_settings_change_the_warmup_stage_alone():
+    config = resolve_config("terrain", {"warmup.task.rewards.feet_swing_height": -0.05})
+    assert warmup_task_config(config).rewards.feet_swing_height == -0.05
+    assert warmup_task_config(config).noise.height_m == 0.0  # the preset's own warm-up change is kept
+    assert task_config(config).rewards.feet_swing_height == 0.0
+    with pytest.raises(MorphbenchError, match="warmup.task.NAME"):
+        resolve_config("terrain", {"warmup.task_overrides": ()})
+    with pytest.raises(MorphbenchError, match="rewards.feet_swing_heigth"):
+        resolve_config("terrain", {"warmup.task.rewards.feet_swing_heigth": -0.05})
 
 
 def test_the_privileged_critic_reads_the_clean_state_and_the_world_and_the_policy_does_not():

@@ -122,6 +122,10 @@ class RewardScales:
     action_rate: float = -0.01
     collision: float = -0.25
     feet_air_time: float = 0.1
+    feet_swing_height: float = 0.0
+    """Off in every preset. Charges each touch-down by (peak / target − 1)², where peak is how high
+    the foot's sphere rose above the ground under it during the flight (MuJoCo Playground's
+    feet_height); the terrain policies shuffle with 3–5 cm lifts (docs/learning.md)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,6 +149,9 @@ class TaskConfig:
     feet_air_time_min_s: float = 0.06
     """A touch-down ends a flight only if the foot was off the ground this long (3 control steps):
     shorter gaps are contact flicker of a standing foot, not steps."""
+    feet_swing_height_target_m: float = 0.1
+    """The flight peak that `rewards.feet_swing_height` asks for: the foot sphere's lowest point
+    above the ground under it [m]."""
     height_obs_offset_m: float = 0.5
     """The scan is observed as clip(base z − ground − offset, −1, 1) (legged_gym)."""
     blow_up_velocity: float = 100.0
@@ -229,7 +236,7 @@ def check_task(config: TaskConfig) -> TaskConfig:
     from morphbench import validate
 
     for name in ("control_dt_s", "episode_length_s", "action_scale_rad", "slide_action_scale_fraction",
-                 "tracking_sigma", "blow_up_velocity"):
+                 "tracking_sigma", "blow_up_velocity", "feet_swing_height_target_m"):
         validate.positive(getattr(config, name), f"setting task.{name}")
     for name in ("feet_air_time_target_s", "feet_air_time_min_s", "desired_base_height_m"):
         validate.number(getattr(config, name), f"setting task.{name}", 0.0)

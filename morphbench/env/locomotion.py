@@ -29,7 +29,7 @@ from morphbench.env.physics import PhysicsBackend
 from morphbench.env.rewards import REWARD_TERMS, RewardInputs, total_reward
 from morphbench.env.scene import SceneLayout
 from morphbench.terrain.maps import TerrainMap
-from morphbench.terrain.scan import HeightFieldArrays, ScanGrid, height_scan
+from morphbench.terrain.scan import HeightFieldArrays, ScanGrid, height_scan, terrain_height
 
 
 EDGE_MARGIN_M = 1.5
@@ -160,6 +160,9 @@ class LocomotionEnv(Env):
         # for a step or two is neither charged nor rewarded (its air time still restarts).
         first_contact = (info["air_time_s"] >= config.feet_air_time_min_s) & touching
         air_time = info["air_time_s"] + config.control_dt_s
+        feet = sensors[layout.foot_pos_adr]  # [4, 3] foot-sphere centres
+        clearance = feet[:, 2] - layout.foot_radius_m - terrain_height(self._field, feet[:, :2])
+        swing_peak = jnp.maximum(info["swing_peak_m"], clearance)
 
         inputs = RewardInputs(
             command=info["command"],
@@ -173,9 +176,11 @@ class LocomotionEnv(Env):
             leg_contacts=sensors[layout.leg_contact_adr],
             first_contact=first_contact,
             air_time_s=air_time,
+            swing_peak_m=swing_peak,
             tracking_sigma=config.tracking_sigma,
             desired_base_height_m=config.desired_base_height_m,
             air_time_target_s=config.feet_air_time_target_s,
+            swing_height_target_m=config.feet_swing_height_target_m,
         )
         reward, weighted = total_reward(inputs, config.rewards, config.control_dt_s, config.clip_reward_at_zero)
 
@@ -217,6 +222,7 @@ class LocomotionEnv(Env):
             "follow_heading": follow_heading,
             "last_action": action,
             "air_time_s": air_time * ~touching,
+            "swing_peak_m": swing_peak * ~touching,
             "last_foot_contact": foot_contact,
             "steps": steps,
             "truncation": truncated.astype(jnp.float32),
@@ -337,6 +343,7 @@ class LocomotionEnv(Env):
             "follow_heading": follow_heading,
             "last_action": jnp.zeros(self.layout.nu),
             "air_time_s": jnp.zeros(4),
+            "swing_peak_m": jnp.zeros(4),
             "last_foot_contact": jnp.zeros(4, bool),
             "steps": jnp.zeros((), jnp.int32),
             "truncation": jnp.zeros(()),

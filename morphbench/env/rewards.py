@@ -27,9 +27,11 @@ class RewardInputs(NamedTuple):
     leg_contacts: jax.Array  # [8] thigh and shank contact counts ([12] with the rods of a slide)
     first_contact: jax.Array  # [4] bool: the foot touched down this step
     air_time_s: jax.Array  # [4] how long each foot had been in the air before this step
+    swing_peak_m: jax.Array  # [4] each foot's highest clearance above the ground in its flight so far
     tracking_sigma: float
     desired_base_height_m: float
     air_time_target_s: float
+    swing_height_target_m: float
 
 
 def tracking_lin_vel(x: RewardInputs) -> jax.Array:
@@ -77,6 +79,13 @@ def feet_air_time(x: RewardInputs) -> jax.Array:
     return reward * (jnp.linalg.norm(x.command[:2]) > 0.1)
 
 
+def feet_swing_height(x: RewardInputs) -> jax.Array:
+    """MuJoCo Playground: charge each touch-down by how far its flight's peak missed the target
+    (a shuffle of 3 cm costs 0.49, a foot that never lifts 1), when asked to move."""
+    miss = jnp.square(x.swing_peak_m / x.swing_height_target_m - 1.0)
+    return jnp.sum(miss * x.first_contact) * (jnp.linalg.norm(x.command[:2]) > 0.1)
+
+
 REWARD_TERMS: dict[str, Callable[[RewardInputs], jax.Array]] = {
     "tracking_lin_vel": tracking_lin_vel,
     "tracking_ang_vel": tracking_ang_vel,
@@ -88,6 +97,7 @@ REWARD_TERMS: dict[str, Callable[[RewardInputs], jax.Array]] = {
     "action_rate": action_rate,
     "collision": collision,
     "feet_air_time": feet_air_time,
+    "feet_swing_height": feet_swing_height,
 }
 assert set(REWARD_TERMS) == {f.name for f in dataclasses.fields(RewardScales)}
 

@@ -89,6 +89,7 @@ class SceneLayout:
     joint_qpos_adr: np.ndarray
     joint_qvel_adr: np.ndarray
     foot_pos_adr: np.ndarray  # [4, 3]
+    foot_radius_m: float
     foot_contact_adr: np.ndarray  # [4]
     leg_contact_adr: np.ndarray  # [8] thighs and shanks, [12] with the rods of a body with a slide
     base_contact_adr: int
@@ -126,6 +127,7 @@ class SceneLayout:
             joint_qpos_adr=model.jnt_qposadr[joint_ids].copy(),
             joint_qvel_adr=model.jnt_dofadr[joint_ids].copy(),
             foot_pos_adr=np.stack([_sensor_slice(model, names.foot_pos_sensor(leg)) for leg in names.LEGS]),
+            foot_radius_m=float(model.geom_size[model.geom(names.foot_geom(names.LEGS[0])).id, 0]),
             foot_contact_adr=np.array(
                 [_sensor_slice(model, contact_sensor(names.foot_geom(leg)))[0] for leg in names.LEGS]
             ),

@@ -169,22 +169,27 @@ PRESETS: dict[str, TrainConfig] = {
 
 
 def resolve_config(preset: str, settings: dict[str, Any] | None = None) -> TrainConfig:
-    """A preset with `--set key=value` changes: `iterations=20`, `ppo.num_envs=256`, `task.noise.enabled=false`."""
+    """A preset with `--set key=value` changes: `iterations=20`, `ppo.num_envs=256`, `task.noise.enabled=false`
+    (the run's own stage), `warmup.task.noise.enabled=false` (its warm-up)."""
     if preset not in PRESETS:
         raise MorphbenchError(f"Unknown preset {preset!r}; choose one of {', '.join(PRESETS)}.")
     config = PRESETS[preset]
     task = dict(config.task_overrides)
+    warmup_task = dict(config.warmup.task_overrides)
     plain = {}
     for key, value in (settings or {}).items():
-        if key in ("preset", "task_overrides"):
+        if key in ("preset", "task_overrides", "warmup.task_overrides"):
             raise MorphbenchError(f"{key!r} is not a setting: choose the preset with --preset, and change the task "
-                                  f"with task.NAME=VALUE.")
+                                  f"with task.NAME=VALUE (the warm-up's with warmup.task.NAME=VALUE).")
         if key.startswith("task."):
             task[key.removeprefix("task.")] = value
+        elif key.startswith("warmup.task."):
+            warmup_task[key.removeprefix("warmup.task.")] = value
         else:
             plain[key] = value
     config = apply_overrides(config, plain)
-    config = dataclasses.replace(config, task_overrides=tuple(sorted(task.items())))
+    warmup = dataclasses.replace(config.warmup, task_overrides=tuple(sorted(warmup_task.items())))
+    config = dataclasses.replace(config, task_overrides=tuple(sorted(task.items())), warmup=warmup)
     return check_train_config(config)
 
 
@@ -278,14 +283,30 @@ def warmup_task_config(config: TrainConfig) -> TaskConfig:
     return apply_overrides(TaskConfig(), dict(config.warmup.task_overrides))
 
 
+LATER_SETTINGS: dict[tuple[str, ...], Any] = {
+    ("ppo", "privileged_critic"): False,
+    ("task", "rewards", "feet_swing_height"): 0.0,
+    ("task", "feet_swing_height_target_m"): 0.1,
+}
+"""Settings added after runs were shipped, with the value those runs trained with: a recipe
+leaves them out while they hold it, so every earlier run keeps its recipe hash."""
+
+
+def _drop_if(settings: dict[str, Any], path: tuple[str, ...], old_value: Any) -> None:
+    *sections, name = path
+    for key in sections:
+        if key not in settings:
+            return
+        settings = settings[key]
+    if settings[name] == old_value:
+        del settings[name]
+
+
 def recipe(config: TrainConfig) -> dict[str, Any]:
     """Every learning setting that must be identical across morphologies: PPO, run length,
     terrain and the whole resolved task (rewards, noise, randomisation, curriculum), not the body."""
-    ppo = dataclasses.asdict(config.ppo)
-    if not config.ppo.privileged_critic:  # absent when off, so runs from before it keep their hash
-        del ppo["privileged_critic"]
     settings = {
-        "ppo": ppo,
+        "ppo": dataclasses.asdict(config.ppo),
         "iterations": config.iterations,
         "terrain": config.terrain,
         "task": dataclasses.asdict(task_config(config)),
@@ -293,6 +314,10 @@ def recipe(config: TrainConfig) -> dict[str, Any]:
     if config.warmup.iterations:  # absent otherwise, so runs without one keep their hash
         settings["warmup"] = {**dataclasses.asdict(config.warmup), "task": dataclasses.asdict(
             warmup_task_config(config))}
+    for path, old_value in LATER_SETTINGS.items():
+        _drop_if(settings, path, old_value)
+        if path[0] == "task":
+            _drop_if(settings, ("warmup", *path), old_value)
     return settings
 
 
