@@ -410,6 +410,10 @@ def test_warmup_task_settings_change_the_warmup_stage_alone():
     assert task_config(config).rewards.feet_swing_height == 0.0
     with pytest.raises(MorphbenchError, match="warmup.task.NAME"):
         resolve_config("terrain", {"warmup.task_overrides": ()})
+    with pytest.raises(MorphbenchError, match="must share task.action_scale_rad"):
+        resolve_config("terrain", {"task.action_scale_rad": 0.5})  # one policy, two meanings of its actions
+    both = resolve_config("terrain", {"task.action_scale_rad": 0.5, "warmup.task.action_scale_rad": 0.5})
+    assert warmup_task_config(both).action_scale_rad == task_config(both).action_scale_rad == 0.5
     with pytest.raises(MorphbenchError, match="rewards.feet_swing_heigth"):
         resolve_config("terrain", {"warmup.task.rewards.feet_swing_heigth": -0.05})
 

@@ -213,6 +213,12 @@ def check_networks(ppo: PPOConfig) -> None:
     validate.number(ppo.initial_action_std, "setting ppo.initial_action_std", 0.01, 10.0)
 
 
+POLICY_INTERFACE = ("control_dt_s", "action_scale_rad", "slide_action_scale_fraction", "observation_scales",
+                    "height_obs_offset_m")
+"""Task settings that one policy must see alike in both stages: its period, the meaning of its
+actions, the scaling of what it observes."""
+
+
 def check_train_config(config: TrainConfig) -> TrainConfig:
     """Ranges of the recipe, checked before a run creates anything (types are checked on --set)."""
     from morphbench import validate
@@ -246,9 +252,17 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     warmup = config.warmup
     validate.count(warmup.iterations, "setting warmup.iterations", 0, config.iterations - 1)
     if warmup.iterations:
-        check_task(apply_overrides(TaskConfig(), dict(warmup.task_overrides)))
+        check_task(warmup_task_config(config))
         validate.number(warmup.scan_spread_m, "setting warmup.scan_spread_m", 0.0, 10.0, low_open=True)
+        for name in POLICY_INTERFACE:
+            stage, run = getattr(warmup_task_config(config), name), getattr(task_config(config), name)
+            if stage != run:
+                raise MorphbenchError(
+                    f"The warm-up and the run must share task.{name} (it sets what the policy reads or "
+                    f"what its actions mean), got {stage} and {run}: set both task.{name} and "
+                    f"warmup.task.{name}.")
     return config
+
 
 
 def parse_setting(text: str) -> tuple[str, Any]:
