@@ -395,3 +395,34 @@ def test_swing_peak_is_each_flights_highest_clearance_above_the_ground(flat_mujo
         assert len(peaks) > robots and np.median(peaks) > 0.01
         standing = clearance[contact]
         assert np.all(np.abs(standing) < 0.02)  # a foot in contact is at the ground, give or take its sink
+
+
+def test_the_foot_lift_terms_are_charged_as_computed_from_the_feet():
+    """rewards.feet_clearance and feet_swing_height on a body bounding in place, against the same
+    terms computed here from the foot sensors: speeds from the feet's displacement, a touch-down
+    after any flight, nothing on the first step after a reset."""
+    weights = {"rewards.feet_clearance": -1.0, "rewards.feet_swing_height": -1.0, "commands.zero_probability": 0.0}
+    runner = Runner(morphbench.make_env(0.0, "flat", "mujoco", **QUIET, **weights))
+    env, layout, dt = runner.env, runner.env.layout, runner.env.config.control_dt_s
+    state = runner.start(FLAT_ROBOTS)
+    state = env.set_command(state, jnp.array([0.6, 0.0, 0.0]))
+    last_feet, last_contact, peak = None, np.zeros((FLAT_ROBOTS, 4), bool), np.zeros((FLAT_ROBOTS, 4))
+    air = np.zeros((FLAT_ROBOTS, 4), bool)
+    charged = []
+    for i in range(60):
+        state = runner.step(state, jnp.full((FLAT_ROBOTS, env.action_size), 0.8 if i // 10 % 2 else -0.8))
+        sensors = np.asarray(state.pipeline_state.sensordata)
+        feet = sensors[:, layout.foot_pos_adr]
+        clearance = feet[..., 2] - layout.foot_radius_m  # a plane at z = 0
+        speed = np.zeros((FLAT_ROBOTS, 4)) if last_feet is None else np.linalg.norm(feet[..., :2] - last_feet, axis=-1) / dt
+        contact = sensors[:, layout.foot_contact_adr] > 0
+        touching = contact | last_contact
+        peak = np.maximum(peak, clearance)
+        landed = touching & air
+        swing = np.sum(np.square(peak / 0.1 - 1.0) * landed, axis=-1)
+        lift = np.sum(np.abs(clearance - 0.1) * np.sqrt(speed), axis=-1)
+        np.testing.assert_allclose(state.metrics["reward/feet_clearance"], -dt * lift, rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose(state.metrics["reward/feet_swing_height"], -dt * swing, rtol=1e-4, atol=1e-6)
+        charged.append(swing.sum())
+        peak, air, last_contact, last_feet = np.where(touching, 0.0, peak), ~touching, contact, feet[..., :2]
+    assert sum(charged) > 0  # touch-downs happened and were charged

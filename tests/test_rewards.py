@@ -22,7 +22,8 @@ def _standing(**changes) -> RewardInputs:
         gravity=jnp.array([0.0, 0.0, -1.0]), base_height_m=jnp.asarray(0.47),
         normalised_force=jnp.zeros(16), action=jnp.zeros(16), last_action=jnp.zeros(16),
         leg_contacts=jnp.zeros(8), first_contact=jnp.zeros(4, bool), air_time_s=jnp.zeros(4),
-        swing_peak_m=jnp.zeros(4), tracking_sigma=0.5, desired_base_height_m=0.47, air_time_target_s=0.5,
+        swing_peak_m=jnp.zeros(4), landed=jnp.zeros(4, bool), foot_clearance_m=jnp.zeros(4),
+        foot_speed_mps=jnp.zeros(4), tracking_sigma=0.5, desired_base_height_m=0.47, air_time_target_s=0.5,
         swing_height_target_m=0.1,
     )
     return base._replace(**{k: jnp.asarray(v) for k, v in changes.items()})
@@ -80,7 +81,7 @@ def test_feet_air_time_rewards_long_steps_when_asked_to_move():
 
 
 def test_feet_swing_height_charges_each_touch_down_by_how_far_its_peak_missed():
-    walking = dict(command=[0.6, 0.0, 0.0], first_contact=[True, True, False, False])
+    walking = dict(command=[0.6, 0.0, 0.0], landed=[True, True, False, False])
     term = REWARD_TERMS["feet_swing_height"]
     # (0.03 / 0.1 − 1)² + (0.15 / 0.1 − 1)² = 0.49 + 0.25; feet still in the air are not charged yet
     assert float(term(_standing(**walking, swing_peak_m=[0.03, 0.15, 0.01, 0.0]))) == pytest.approx(0.74)
@@ -88,6 +89,15 @@ def test_feet_swing_height_charges_each_touch_down_by_how_far_its_peak_missed():
     standing_still = dict(walking, command=[0.05, 0.0, 0.0])
     assert float(term(_standing(**standing_still, swing_peak_m=[0.03, 0.0, 0.0, 0.0]))) == 0.0
     assert RewardScales().feet_swing_height == 0.0  # off unless a recipe asks for it
+
+
+def test_feet_clearance_charges_moving_feet_off_the_swing_height_and_not_planted_ones():
+    term = REWARD_TERMS["feet_clearance"]
+    # a foot swinging at 1 m/s, 3 cm up: 0.07 × 1; one dragged at 0.25 m/s: 0.1 × 0.5; two planted
+    dragging = _standing(foot_clearance_m=[0.03, 0.0, 0.0, 0.0], foot_speed_mps=[1.0, 0.25, 0.0, 0.0])
+    assert float(term(dragging)) == pytest.approx(0.07 + 0.05)
+    assert float(term(_standing(foot_clearance_m=[0.1, 0.0, 0.0, 0.0], foot_speed_mps=[2.0, 0, 0, 0]))) == 0.0
+    assert float(term(_standing())) == 0.0 and RewardScales().feet_clearance == 0.0
 
 
 def test_total_is_weight_times_dt_clipped_at_zero():

@@ -126,6 +126,9 @@ class RewardScales:
     """Off in every preset. Charges each touch-down by (peak / target − 1)², where peak is how high
     the foot's sphere rose above the ground under it during the flight (MuJoCo Playground's
     feet_height); the terrain policies shuffle with 3–5 cm lifts (docs/learning.md)."""
+    feet_clearance: float = 0.0
+    """Off in every preset. Charges Σ |clearance − target| × √(horizontal foot speed) at every step
+    (MuJoCo Playground's feet_clearance)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -150,8 +153,8 @@ class TaskConfig:
     """A touch-down ends a flight only if the foot was off the ground this long (3 control steps):
     shorter gaps are contact flicker of a standing foot, not steps."""
     feet_swing_height_target_m: float = 0.1
-    """The flight peak that `rewards.feet_swing_height` asks for: the foot sphere's lowest point
-    above the ground under it [m]."""
+    """The swing height that `rewards.feet_swing_height` and `rewards.feet_clearance` ask for: the
+    foot sphere's lowest point above the ground under it [m]."""
     height_obs_offset_m: float = 0.5
     """The scan is observed as clip(base z − ground − offset, −1, 1) (legged_gym)."""
     blow_up_velocity: float = 100.0

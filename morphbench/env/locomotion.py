@@ -163,6 +163,9 @@ class LocomotionEnv(Env):
         feet = sensors[layout.foot_pos_adr]  # [4, 3] foot-sphere centres
         clearance = feet[:, 2] - layout.foot_radius_m - terrain_height(self._field, feet[:, :2])
         swing_peak = jnp.maximum(info["swing_peak_m"], clearance)
+        # A reset leaves no foot positions (the sensors read zero until the first step): no speed then.
+        foot_speed = jnp.linalg.norm(feet[:, :2] - info["last_feet_xy"], axis=-1) / config.control_dt_s
+        foot_speed = jnp.where(info["steps"] > 0, foot_speed, 0.0)
 
         inputs = RewardInputs(
             command=info["command"],
@@ -177,6 +180,9 @@ class LocomotionEnv(Env):
             first_contact=first_contact,
             air_time_s=air_time,
             swing_peak_m=swing_peak,
+            landed=touching & (info["air_time_s"] > 0),
+            foot_clearance_m=clearance,
+            foot_speed_mps=foot_speed,
             tracking_sigma=config.tracking_sigma,
             desired_base_height_m=config.desired_base_height_m,
             air_time_target_s=config.feet_air_time_target_s,
@@ -223,6 +229,7 @@ class LocomotionEnv(Env):
             "last_action": action,
             "air_time_s": air_time * ~touching,
             "swing_peak_m": swing_peak * ~touching,
+            "last_feet_xy": feet[:, :2],
             "last_foot_contact": foot_contact,
             "steps": steps,
             "truncation": truncated.astype(jnp.float32),
@@ -344,6 +351,7 @@ class LocomotionEnv(Env):
             "last_action": jnp.zeros(self.layout.nu),
             "air_time_s": jnp.zeros(4),
             "swing_peak_m": jnp.zeros(4),
+            "last_feet_xy": jnp.zeros((4, 2)),
             "last_foot_contact": jnp.zeros(4, bool),
             "steps": jnp.zeros((), jnp.int32),
             "truncation": jnp.zeros(()),

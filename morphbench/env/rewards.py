@@ -28,6 +28,9 @@ class RewardInputs(NamedTuple):
     first_contact: jax.Array  # [4] bool: the foot touched down this step
     air_time_s: jax.Array  # [4] how long each foot had been in the air before this step
     swing_peak_m: jax.Array  # [4] each foot's highest clearance above the ground in its flight so far
+    landed: jax.Array  # [4] bool: the foot touched down this step, after a flight of any length
+    foot_clearance_m: jax.Array  # [4] the foot sphere's lowest point above the ground under it
+    foot_speed_mps: jax.Array  # [4] each foot's horizontal speed over the last control step
     tracking_sigma: float
     desired_base_height_m: float
     air_time_target_s: float
@@ -81,9 +84,16 @@ def feet_air_time(x: RewardInputs) -> jax.Array:
 
 def feet_swing_height(x: RewardInputs) -> jax.Array:
     """MuJoCo Playground: charge each touch-down by how far its flight's peak missed the target
-    (a shuffle of 3 cm costs 0.49, a foot that never lifts 1), when asked to move."""
+    (a shuffle of 3 cm costs 0.49), when asked to move. Every flight counts: with the air-time
+    term's 0.06 s minimum the policies learned to fly for 0.04 s and were never charged."""
     miss = jnp.square(x.swing_peak_m / x.swing_height_target_m - 1.0)
-    return jnp.sum(miss * x.first_contact) * (jnp.linalg.norm(x.command[:2]) > 0.1)
+    return jnp.sum(miss * x.landed) * (jnp.linalg.norm(x.command[:2]) > 0.1)
+
+
+def feet_clearance(x: RewardInputs) -> jax.Array:
+    """MuJoCo Playground: a foot that moves sideways pays for every cm it is off the swing height,
+    so swinging low, dragging and slipping cost and a planted foot does not."""
+    return jnp.sum(jnp.abs(x.foot_clearance_m - x.swing_height_target_m) * jnp.sqrt(x.foot_speed_mps))
 
 
 REWARD_TERMS: dict[str, Callable[[RewardInputs], jax.Array]] = {
@@ -98,6 +108,7 @@ REWARD_TERMS: dict[str, Callable[[RewardInputs], jax.Array]] = {
     "collision": collision,
     "feet_air_time": feet_air_time,
     "feet_swing_height": feet_swing_height,
+    "feet_clearance": feet_clearance,
 }
 assert set(REWARD_TERMS) == {f.name for f in dataclasses.fields(RewardScales)}
 

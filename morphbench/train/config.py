@@ -300,6 +300,7 @@ def warmup_task_config(config: TrainConfig) -> TaskConfig:
 LATER_SETTINGS: dict[tuple[str, ...], Any] = {
     ("ppo", "privileged_critic"): False,
     ("task", "rewards", "feet_swing_height"): 0.0,
+    ("task", "rewards", "feet_clearance"): 0.0,
     ("task", "feet_swing_height_target_m"): 0.1,
 }
 """Settings added after runs were shipped, with the value those runs trained with: a recipe
