@@ -25,7 +25,7 @@ class RewardInputs(NamedTuple):
     action: jax.Array  # [nu]
     last_action: jax.Array  # [nu]
     leg_contacts: jax.Array  # [8] thigh and shank contact counts ([12] with the rods of a slide)
-    first_contact: jax.Array  # [4] bool: the foot touched down this step
+    first_contact: jax.Array  # [4] bool: the foot touched down this step after a flight of feet_air_time_min_s
     air_time_s: jax.Array  # [4] how long each foot had been in the air before this step
     swing_peak_m: jax.Array  # [4] each foot's highest clearance above the ground in its flight so far
     landed: jax.Array  # [4] bool: the foot touched down this step, after a flight of any length

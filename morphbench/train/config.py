@@ -264,7 +264,6 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     return config
 
 
-
 def parse_setting(text: str) -> tuple[str, Any]:
     """`key=value` from the CLI; the value is read as JSON when it can be (numbers, true, lists)."""
     key, sep, raw = text.partition("=")
