@@ -208,7 +208,10 @@ def test_same_seed_same_numbers(curriculum_env):
 def test_metrics_report_every_reward_term(curriculum_env):
     state, _ = curriculum_env.hold(curriculum_env.start(CURRICULUM_ROBOTS), 3)
     terms = {k for k in state.metrics if k.startswith("reward/")}
-    assert terms == {f"reward/{f.name}" for f in dataclasses.fields(morphbench.env.config.RewardScales)}
+    scales = curriculum_env.env.config.rewards
+    weighted = {f.name for f in dataclasses.fields(scales) if getattr(scales, f.name) != 0.0}
+    assert terms == {f"reward/{name}" for name in weighted}
+    assert "feet_air_time" in weighted and "feet_clearance" not in weighted  # a term at weight 0 is off, not logged
     assert 1.0 <= float(state.metrics["terrain_level"].mean()) <= 5.0
 
 
