@@ -252,10 +252,10 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     warmup = config.warmup
     validate.count(warmup.iterations, "setting warmup.iterations", 0, config.iterations - 1)
     if warmup.iterations:
-        check_task(warmup_task_config(config))
+        warmup_task, run_task = check_task(warmup_task_config(config)), task_config(config)
         validate.number(warmup.scan_spread_m, "setting warmup.scan_spread_m", 0.0, 10.0, low_open=True)
         for name in POLICY_INTERFACE:
-            stage, run = getattr(warmup_task_config(config), name), getattr(task_config(config), name)
+            stage, run = getattr(warmup_task, name), getattr(run_task, name)
             if stage != run:
                 raise MorphbenchError(
                     f"The warm-up and the run must share task.{name} (it sets what the policy reads or "
