@@ -206,11 +206,19 @@ def _command_play(args: argparse.Namespace) -> None:
     kinds = parse_terrains(args.terrain)
     if len(kinds) != 1:
         raise MorphbenchError("--terrain takes one terrain kind.")
+    level = None
+    if args.level is not None:
+        from morphbench.terrain.generators import MAX_LEVEL, MIN_LEVEL, TRAINING_KINDS
+
+        if kinds[0] not in TRAINING_KINDS:
+            raise MorphbenchError(f"--level is a level of a training family ({', '.join(TRAINING_KINDS)}), "
+                                  f"not of {kinds[0]}.")
+        level = validate.count(args.level, "--level", MIN_LEVEL, MAX_LEVEL)
     from morphbench.evaluate.play import render_frames, write_snapshots, write_video
 
     duration_s = validate.number(args.duration, "duration", 0.0, MAX_VIDEO_S, low_open=True)
     frames = render_frames(run, kinds[0], duration_s, validate.seed(args.seed), args.checkpoint, progress=print,
-                           compare=compare)
+                           compare=compare, level=level)
     if video is not None:
         write_video(frames, video)
         print(f"wrote {video} ({len(frames)} frames)")
@@ -466,6 +474,8 @@ COMMANDS = (
             _command_play,
             (RUN_DIR,
              arg("--terrain", required=True, metavar="KIND", help="one evaluation terrain"),
+             arg("--level", default=None, metavar="L", help="the difficulty ladder's tiling of this level 1-12 "
+                 "(a training family's) instead of the paper's evaluation difficulty"),
              path("--out", metavar="VIDEO.mp4", help="write an MP4 video"),
              path("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)"),
              path("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "

@@ -339,6 +339,11 @@ def _cases() -> list:
     add("play-snapshots-suffix", [*play, "--snapshots", "{w}/s.jpg"], needs=("run",))
     add("play-terrain-two", ["play", "{w}/run", "--terrain", "flat,stairs_up", "--out", "{w}/v.mp4"], needs=("run",))
     add("play-terrain-unknown", ["play", "{w}/run", "--terrain", "lava", "--out", "{w}/v.mp4"], needs=("run",))
+    add("play-level-not-a-family", [*play, "--out", "{w}/v.mp4", "--level", "2"], needs=("run",),
+        expect="a training family")
+    for value in BAD_COUNTS + ["13"]:
+        add(f"play-level-{value!r}", ["play", "{w}/run", "--terrain", "stairs_up", "--out", "{w}/v.mp4",
+                                      "--level", value], needs=("run",))
 
     # sweep
     sweep = ["sweep", "--preset", "smoke", "--out", "{w}/sw"]

@@ -213,6 +213,19 @@ def test_evaluation_and_the_walk_replay_the_task_the_run_trained_on(tmp_path):
     assert abs(forward["mean_along"]) < 0.3  # one iteration of training does not walk
 
 
+def test_play_on_a_ladder_level_simulates_that_levels_tiling(smoke_run):
+    from morphbench.evaluate.play import simulate
+
+    def riser_m(rollout):  # the largest rise from one vertex to the next: the step height
+        return float(np.abs(np.diff(rollout.env.terrain.heightfield.heights_m, axis=1)).max())
+
+    low = simulate(smoke_run, "stairs_up", 0.1, level=2)
+    paper = simulate(smoke_run, "stairs_up", 0.1)
+    assert riser_m(low) == pytest.approx(0.05 + 0.30 / 11, abs=0.005)
+    assert riser_m(paper) == pytest.approx(0.35, abs=0.005)
+    assert len(low.qpos) == len(paper.qpos) > 0
+
+
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
     # On a height field, drawn around the robot's path (the whole field is the slow part of software
     # OpenGL: tests/test_terrain.py checks that the window is the same ground). With --compare the

@@ -49,12 +49,14 @@ class Rollout:
 
 
 def simulate(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
-             which: str = "latest") -> Rollout:
+             which: str = "latest", level: int | None = None) -> Rollout:
     """The protocol's run 0 of `kind` at command seed `seed`: the same terrain, spawn and commands
-    for every run directory, so two bodies can be shown side by side."""
+    for every run directory, so two bodies can be shown side by side. level: the ladder's tiling of
+    that training level instead of the paper's evaluation difficulty."""
     run = rundir.read_run(run)
     policy, morphology = load_policy(run, which), run.body
-    env, reset, step, _ = evaluation_env(morphology, f"eval:{kind}", seed, run_task(run))
+    terrain = f"eval:{kind}" if level is None else f"eval:{kind}:{level}"
+    env, reset, step, _ = evaluation_env(morphology, terrain, seed, run_task(run))
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
@@ -205,13 +207,15 @@ def draw(rollout: Rollout, width: int = 640, height: int = 480,
 
 def render_frames(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
                   which: str = "latest", width: int = 640, height: int = 480,
-                  progress: Callable[[str], None] | None = None, compare: rundir.RunLike | None = None) -> list[np.ndarray]:
+                  progress: Callable[[str], None] | None = None, compare: rundir.RunLike | None = None,
+                  level: int | None = None) -> list[np.ndarray]:
     """Frames of one evaluation run (the protocol's run 0), simulated first and then drawn; with
-    `compare`, a second run directory on the same terrain and commands, drawn to the right."""
+    `compare`, a second run directory on the same terrain and commands, drawn to the right; with
+    `level`, on the ladder's tiling of that level."""
     runs = [rundir.read_run(run)] if compare is None else [rundir.read_run(run), rundir.read_run(compare)]
     sides = []
     for each in runs:
-        rollout = simulate(each, kind, duration_s, seed, which)
+        rollout = simulate(each, kind, duration_s, seed, which, level)
         say = None if progress is None else (lambda line, each=each: progress(f"{each.directory.name}: {line}"
                                                                              if compare else line))
         sides.append(draw(rollout, width, height, say))
