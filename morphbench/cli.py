@@ -480,7 +480,9 @@ COMMANDS = (
              path("--snapshots", metavar="F.png", help="write a strip of six frames (one row per body)"),
              path("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "
                  "the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)"),
-             arg("--duration", default="10", metavar="S", help="seconds to render (default 10)"),
+             arg("--duration", default=f"{PROTOCOL.duration_s:g}", metavar="S",
+                 help=f"seconds of the protocol's run 0 to render, its command changing at "
+                      f"{PROTOCOL.duration_s / 2:g} s as in the evaluation (default {PROTOCOL.duration_s:g})"),
              seed(0, "seed of the commands"),
              checkpoint()),
             starts_jax=True),

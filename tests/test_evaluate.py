@@ -226,6 +226,28 @@ def test_play_on_a_ladder_level_simulates_that_levels_tiling(smoke_run):
     assert len(low.qpos) == len(paper.qpos) > 0
 
 
+def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(smoke_run):
+    # A picture of a fall must be the fall the evaluation counted: the same spawn, policy and
+    # physics as the protocol's run 0, and the second command from the protocol's half-way point
+    # (10 s of 20), not half-way through however much is rendered.
+    from morphbench.evaluate.play import simulate
+    from morphbench.evaluate.protocol import rollout, run_task
+    from morphbench.rundir import read_run
+    from morphbench.train.policy import load_policy
+
+    shown = simulate(smoke_run, "flat", 0.4, seed=1)
+    run = read_run(smoke_run)
+    # A 0.8 s protocol changes command at 0.4 s: its first 0.4 s are the shown run's.
+    measured = rollout(load_policy(run, "latest"), run.body, "flat", 2, 0.8, 1, run_task(run))
+    assert len(shown.qpos) == 10  # every second control step, 25 frames/s
+    np.testing.assert_allclose(shown.qpos, measured["qpos"][:20:2, 0], atol=1e-6)
+    np.testing.assert_allclose(shown.commands, np.repeat(evaluation_commands(1, 1)[:, 0], 10, axis=0))
+    late = simulate(smoke_run, "flat", 10.2, seed=1)
+    first, second = evaluation_commands(1, 1)[0]
+    assert (late.commands[late.times_s <= 10.0] == first).all()
+    assert (late.commands[late.times_s > 10.0] == second).all() and (late.times_s > 10.0).sum() == 5
+
+
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):
     # On a height field, drawn around the robot's path (the whole field is the slow part of software
     # OpenGL: tests/test_terrain.py checks that the window is the same ground). With --compare the

@@ -24,6 +24,7 @@ from morphbench.env.scene import task_spec
 from morphbench.model import add_textures
 from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import evaluation_commands, evaluation_env, run_task, yaw_frame_velocities
+from morphbench.evaluate.settings import Protocol
 from morphbench.files import write_atomically
 from morphbench.morphology import Morphology
 from morphbench.train.policy import load_policy
@@ -48,11 +49,13 @@ class Rollout:
     fallen: np.ndarray  # [frames]: the base touched the ground at or before this frame
 
 
-def simulate(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
+def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.duration_s, seed: int = 0,
              which: str = "latest", level: int | None = None) -> Rollout:
-    """The protocol's run 0 of `kind` at command seed `seed`: the same terrain, spawn and commands
-    for every run directory, so two bodies can be shown side by side. level: the ladder's tiling of
-    that training level instead of the paper's evaluation difficulty."""
+    """The protocol's run 0 of `kind` at command seed `seed`, its first `duration_s`: the same
+    terrain, spawn and commands for every run directory, so two bodies can be shown side by side.
+    The command changes where the protocol's does, half-way through its run, whatever
+    `duration_s` is, so a picture shows the run that `morphbench evaluate` measured. level: the
+    ladder's tiling of that training level instead of the paper's evaluation difficulty."""
     run = rundir.read_run(run)
     policy, morphology = load_policy(run, which), run.body
     terrain = f"eval:{kind}" if level is None else f"eval:{kind}:{level}"
@@ -60,12 +63,13 @@ def simulate(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
+    switch = env.config.steps(Protocol.duration_s) // 2  # the protocol's loop: protocol.rollout
     every = max(1, round(1.0 / (VIDEO_FPS * env.config.control_dt_s)))
     qpos, qvel, asked, times, fallen, fell = [], [], [], [], [], False
     for t in range(steps):
-        if t == steps // 2:
+        if t == switch:
             state = env.set_command(state, jnp.asarray(commands[:, 1]))
-        command = commands[0, 1] if t >= steps // 2 else commands[0, 0]
+        command = commands[0, 1] if t >= switch else commands[0, 0]
         state = step(state, policy(state.obs))
         fell = fell or (bool(state.done[0]) and not bool(state.info["truncation"][0]))
         if t % every == 0:
@@ -205,7 +209,7 @@ def draw(rollout: Rollout, width: int = 640, height: int = 480,
     return frames
 
 
-def render_frames(run: rundir.RunLike, kind: str, duration_s: float = 10.0, seed: int = 0,
+def render_frames(run: rundir.RunLike, kind: str, duration_s: float = Protocol.duration_s, seed: int = 0,
                   which: str = "latest", width: int = 640, height: int = 480,
                   progress: Callable[[str], None] | None = None, compare: rundir.RunLike | None = None,
                   level: int | None = None) -> list[np.ndarray]:
