@@ -128,7 +128,13 @@ def test_packing_the_copy_again_gives_the_shipped_study(copy, tmp_path):
     out = shipped.pack(copy, "quick", record["runs"], record["trained_by"], record["host"]["described"],
                        out_root=tmp_path)
     packed = json.loads((out / shipped.STUDY_FILE).read_text())
-    assert packed["documented"] == record["documented"] and packed["code"] == record["code"]
+    # The walk is this host's: on another CPU the same policy's fractions can differ in the fourth
+    # digit (0.9939 against the shipped 0.9942, 2026-12-24); how far, the walking test bounds.
+    walked = {run: shipped.documented_walk(json.loads((copy / "runs" / run / rundir.WALK).read_text()))
+              for run in record["runs"]}
+    assert packed["documented"] == walked and packed["code"] == record["code"]
+    assert {k: packed[k] for k in ("study", "runs", "trained_by", "libraries")} == \
+        {k: record[k] for k in ("study", "runs", "trained_by", "libraries")}
     assert (out / "sweep.toml").read_text() == (shipped.shipped_root() / "quick" / "sweep.toml").read_text()
 
 
