@@ -235,17 +235,15 @@ def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(sm
     from morphbench.rundir import read_run
     from morphbench.train.policy import load_policy
 
-    shown = simulate(smoke_run, "flat", 0.4, seed=1)
+    shown = simulate(smoke_run, "flat", 10.2, seed=1)
     run = read_run(smoke_run)
-    # A 0.8 s protocol changes command at 0.4 s: its first 0.4 s are the shown run's.
+    # A 0.8 s protocol changes command at 0.4 s: its first 0.4 s are the shown run's first 10 frames.
     measured = rollout(load_policy(run, "latest"), run.body, "flat", 2, 0.8, 1, run_task(run))
-    assert len(shown.qpos) == 10  # every second control step, 25 frames/s
-    np.testing.assert_allclose(shown.qpos, measured["qpos"][:20:2, 0], atol=1e-6)
-    np.testing.assert_allclose(shown.commands, np.repeat(evaluation_commands(1, 1)[:, 0], 10, axis=0))
-    late = simulate(smoke_run, "flat", 10.2, seed=1)
+    np.testing.assert_allclose(shown.times_s[:10], 0.02 * np.arange(1, 20, 2))  # every second step, 25 frames/s
+    np.testing.assert_allclose(shown.qpos[:10], measured["qpos"][:20:2, 0], atol=1e-6)
     first, second = evaluation_commands(1, 1)[0]
-    assert (late.commands[late.times_s <= 10.0] == first).all()
-    assert (late.commands[late.times_s > 10.0] == second).all() and (late.times_s > 10.0).sum() == 5
+    assert (shown.commands[shown.times_s <= 10.0] == first).all()
+    assert (shown.commands[shown.times_s > 10.0] == second).all() and (shown.times_s > 10.0).sum() == 5
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):

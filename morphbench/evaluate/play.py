@@ -23,7 +23,8 @@ from morphbench import rundir
 from morphbench.env.scene import task_spec
 from morphbench.model import add_textures
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.protocol import evaluation_commands, evaluation_env, run_task, yaw_frame_velocities
+from morphbench.evaluate.protocol import (evaluation_commands, evaluation_env, run_task, second_command_step,
+                                          yaw_frame_velocities)
 from morphbench.evaluate.settings import Protocol
 from morphbench.files import write_atomically
 from morphbench.morphology import Morphology
@@ -63,7 +64,7 @@ def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.durati
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
-    switch = env.config.steps(Protocol.duration_s) // 2  # the protocol's loop: protocol.rollout
+    switch = second_command_step(env.config, Protocol.duration_s)  # the evaluated run's, not this picture's
     every = max(1, round(1.0 / (VIDEO_FPS * env.config.control_dt_s)))
     qpos, qvel, asked, times, fallen, fell = [], [], [], [], [], False
     for t in range(steps):

@@ -93,6 +93,11 @@ def yaw_frame_velocities(qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray
     return vx, vy, wz, yaw
 
 
+def second_command_step(config, duration_s: float) -> int:
+    """The control step at which a run of `duration_s` switches to its second command: half-way."""
+    return config.steps(duration_s) // 2
+
+
 def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, duration_s: float, seed: int,
             task: tuple[tuple[str, object], ...], level: int | None = None) -> dict:
     """Run the protocol on one terrain with the run's body and task (`run_task`); per-step arrays
@@ -101,11 +106,11 @@ def rollout(policy: Callable, body: Morphology | float, kind: str, runs: int, du
     env, reset, step, base_height = evaluation_env(body, terrain, seed, task)
     commands = evaluation_commands(seed, runs, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), runs)), jnp.asarray(commands[:, 0]))
-    steps = env.config.steps(duration_s)
+    steps, switch = env.config.steps(duration_s), second_command_step(env.config, duration_s)
     layout = env.layout
     log = {k: [] for k in ("qpos", "qvel", "force", "foot_pos", "fell", "command", "base_height")}
     for t in range(steps):
-        if t == steps // 2:
+        if t == switch:
             state = env.set_command(state, jnp.asarray(commands[:, 1]))
         command = np.asarray(state.info["command"])
         state = step(state, policy(state.obs))
