@@ -63,6 +63,40 @@ def test_stairs_have_full_treads_and_one_cell_risers(kind, level):
         assert len(risers) == 9  # 9 steps of 0.325 m between platform and border (3 m)
 
 
+def test_a_fixed_stairs_tread_keeps_the_levels_rise_and_reaches_the_training_map_and_the_ladder():
+    from morphbench.env.build import make_terrain
+    from morphbench.env.config import TaskConfig, apply_overrides, check_task
+
+    # The paper's tread rounds to one 0.1 m cell up to level 5: 0.2 m steps, a 21° ladder at level 2.
+    paper = gen.level_params("stairs_up", 2)
+    assert gen.stair_step_m(paper, GEOMETRY) == pytest.approx(0.2)
+    for level in (1, 2, 6, 12):
+        held = gen.level_params("stairs_down", level, stairs_tread_m=0.3)
+        assert held.step_height_m == pytest.approx(gen.level_params("stairs_down", level).step_height_m)
+        assert held.step_width_m == 0.3 and gen.stair_step_m(held, GEOMETRY) == pytest.approx(0.4)
+    assert gen.level_params("smooth_slope", 4, stairs_tread_m=0.3) == gen.level_params("smooth_slope", 4)
+
+    task = check_task(apply_overrides(TaskConfig(), {"curriculum.stairs_tread_m": 0.3}))
+    column = list(task.curriculum.kinds).index("stairs_up")
+    cells = GEOMETRY.cells
+    for terrain, tile in (("curriculum", (1, column)), ("eval:stairs_up:2", (2, 2))):
+        # The level-2 stairs: row 1 of the map's stairs column; the ladder's centre tile (2.5 cm grid).
+        ground, _ = make_terrain(terrain, task)
+        paper_ground, _ = make_terrain(terrain, TaskConfig())
+        for built, tread_m in ((ground, 0.3), (paper_ground, paper.step_width_m)):
+            field = built.heightfield
+            x, y, _ = built.spawn_origins_m[tile]
+            i, j = (round((v - o) / field.resolution_m) for v, o in ((y, field.origin_xy_m[1]), (x, field.origin_xy_m[0])))
+            outward = field.heights_m[i, j:j + round(GEOMETRY.size_m / 2 / field.resolution_m)]
+            risers = np.flatnonzero(np.abs(np.diff(outward)) > 1e-9)
+            assert len(risers) >= 3
+            treads_m = (np.diff(risers) - 1) * field.resolution_m
+            np.testing.assert_allclose(treads_m, max(1, round(tread_m / field.resolution_m)) * field.resolution_m,
+                                       atol=1e-9)
+    with pytest.raises(MorphbenchError, match="stairs_tread_m"):
+        check_task(apply_overrides(TaskConfig(), {"curriculum.stairs_tread_m": 0.0}))
+
+
 def test_evaluation_stairs_are_a_finer_height_field_than_every_other_evaluation_terrain():
     for kind in gen.EVALUATION_KINDS:
         stairs = kind in ("stairs_up", "stairs_down")

@@ -25,19 +25,20 @@ def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
     """'curriculum' | KIND | 'eval:KIND' | 'eval:KIND:LEVEL' → the map, and whether the curriculum
     drives it. 'eval:KIND:LEVEL' is the evaluation tiling (its grid) at a training level: the
     difficulty ladder."""
+    tread_m = config.curriculum.stairs_tread_m
     if terrain == "curriculum":
-        return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds), True
+        return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds, stairs_tread_m=tread_m), True
     if terrain.startswith("eval:"):
         kind, _, level = terrain.removeprefix("eval:").partition(":")
         if level:
             generators.check_level(int(level))
             return tiling_map(kind, int(level), seed=config.terrain_seed,
-                              geometry=generators.evaluation_geometry(kind)), False
+                              geometry=generators.evaluation_geometry(kind), stairs_tread_m=tread_m), False
         return evaluation_map(kind, seed=config.terrain_seed), False
     generators.check_kind(terrain)
     generators.check_level(config.terrain_level)
     level = None if terrain == "flat" else config.terrain_level  # flat ground has no difficulty
-    return tiling_map(terrain, level, seed=config.terrain_seed), False
+    return tiling_map(terrain, level, seed=config.terrain_seed, stairs_tread_m=tread_m), False
 
 
 def make_env(

@@ -95,6 +95,10 @@ class CurriculumConfig:
     kinds: tuple[str, ...] = TRAINING_KINDS
     """The map's terrain columns (the paper's five); one kind, e.g. ("smooth_slope",), makes a
     curriculum of that kind alone."""
+    stairs_tread_m: float | None = None
+    """Tread of the training stairs [m]: None, the paper's (0.05 → 0.3 m with the level, so that on
+    the 0.1 m grid the low levels are 21–38° ladders of 0.1 m treads); a number, that tread at every
+    level, as legged_gym holds 0.31 m. The ladder's stairs follow the run's (docs/terrain.md)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -245,6 +249,8 @@ def check_task(config: TaskConfig) -> TaskConfig:
         validate.number(getattr(config, name), f"setting task.{name}", 0.0)
     validate.number(config.terrain_level, "setting task.terrain_level", 1, 12)
     validate.seed(config.terrain_seed, "setting task.terrain_seed")
+    if config.curriculum.stairs_tread_m is not None:
+        validate.positive(config.curriculum.stairs_tread_m, "setting task.curriculum.stairs_tread_m")
     names = [name for name, _ in config.observation_scales]
     parts = [name for name, _ in TaskConfig.observation_scales]
     if sorted(names) != sorted(parts):

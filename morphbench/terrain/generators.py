@@ -158,8 +158,10 @@ EVAL_WAVES, EVAL_WAVE_AMPLITUDE_M = 3, 0.175
 WAVE_AMPLITUDE_RANGE_M = (0.025, 0.175)  # not in the paper: wavy is an evaluation-only terrain
 
 
-def level_params(kind: str, level: int) -> TerrainParams:
-    """Parameters of one terrain kind at difficulty level 1..12."""
+def level_params(kind: str, level: int, stairs_tread_m: float | None = None) -> TerrainParams:
+    """Parameters of one terrain kind at difficulty level 1..12. stairs_tread_m: None gives the
+    paper's tread, which grows with the step (0.05 → 0.3 m); a number holds the tread there at every
+    level, as legged_gym holds 0.31 m (docs/terrain.md, "Tread of the training stairs")."""
     check_kind(kind)
     check_level(level)
     if kind == "flat":
@@ -175,9 +177,8 @@ def level_params(kind: str, level: int) -> TerrainParams:
             EVAL_PERTURBATION_M[1] * scale,
         )
     if kind in ("stairs_up", "stairs_down"):
-        return Stairs(
-            _lerp(*STEP_HEIGHT_RANGE_M, level), _lerp(*STEP_WIDTH_RANGE_M, level), kind == "stairs_up"
-        )
+        tread_m = _lerp(*STEP_WIDTH_RANGE_M, level) if stairs_tread_m is None else stairs_tread_m
+        return Stairs(_lerp(*STEP_HEIGHT_RANGE_M, level), tread_m, kind == "stairs_up")
     if kind == "random_obstacles":
         return RandomObstacles(OBSTACLE_HEIGHT_RANGE_M[0], _lerp(*OBSTACLE_HEIGHT_RANGE_M, level))
     return Wavy(EVAL_WAVES, _lerp(*WAVE_AMPLITUDE_RANGE_M, level))

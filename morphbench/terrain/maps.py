@@ -148,10 +148,12 @@ def training_map(
     levels: int = MAX_LEVEL,
     geometry: TileGeometry = TileGeometry(),
     border_m: float = 10.0,
+    stairs_tread_m: float | None = None,
 ) -> TerrainMap:
-    """The curriculum map: tile (row l-1, column k) is kind k at level l."""
+    """The curriculum map: tile (row l-1, column k) is kind k at level l (stairs_tread_m:
+    `generators.level_params`)."""
     rows = tuple(range(1, levels + 1))
-    params = [[level_params(kind, level) for kind in kinds] for level in rows]
+    params = [[level_params(kind, level, stairs_tread_m) for kind in kinds] for level in rows]
     return _map(params, tuple(kinds), rows, seed, geometry, border_m)
 
 
@@ -162,10 +164,11 @@ def tiling_map(
     tiles_per_side: int = 5,
     geometry: TileGeometry = TileGeometry(),
     border_m: float = 10.0,
+    stairs_tread_m: float | None = None,
 ) -> TerrainMap:
     """A tiles_per_side² tiling of one kind at one level (None: the evaluation parameters);
-    random kinds draw every tile anew."""
-    tile = eval_params(kind) if level is None else level_params(kind, level)
+    random kinds draw every tile anew (stairs_tread_m: `generators.level_params`)."""
+    tile = eval_params(kind) if level is None else level_params(kind, level, stairs_tread_m)
     params = [[tile] * tiles_per_side for _ in range(tiles_per_side)]
     return _map(params, (kind,) * tiles_per_side, (level,) * tiles_per_side, seed, geometry, border_m)
 
