@@ -481,8 +481,9 @@ COMMANDS = (
              path("--compare", metavar="RUN_DIR2", help="a second policy on the same terrain and commands, drawn to "
                  "the right of the first (" + RUN_DIR_HELP.split(", or ")[1] + " also)"),
              arg("--duration", default=f"{PROTOCOL.duration_s:g}", metavar="S",
-                 help=f"seconds of the protocol's run 0 to render, its command changing at "
-                      f"{PROTOCOL.duration_s / 2:g} s as in the evaluation (default {PROTOCOL.duration_s:g})"),
+                 help=f"seconds of the protocol's run 0 to render, its command changing where the run's "
+                      f"evaluation changed it ({PROTOCOL.duration_s / 2:g} s of the protocol's "
+                      f"{PROTOCOL.duration_s:g}; default {PROTOCOL.duration_s:g})"),
              seed(0, "seed of the commands"),
              checkpoint()),
             starts_jax=True),

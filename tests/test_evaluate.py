@@ -226,17 +226,20 @@ def test_play_on_a_ladder_level_simulates_that_levels_tiling(smoke_run):
     assert len(low.qpos) == len(paper.qpos) > 0
 
 
-def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(smoke_run):
+def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(smoke_run, tmp_path):
     # A picture of a fall must be the fall the evaluation counted: the same spawn, policy and
-    # physics as the protocol's run 0, and the second command from the protocol's half-way point
-    # (10 s of 20), not half-way through however much is rendered.
+    # physics as the protocol's run 0, and the second command from the evaluation's half-way point,
+    # not half-way through however much is rendered: 10 s before any evaluation (the protocol's
+    # 20 s), and half of the duration in the run's eval/protocol.json after one.
     from morphbench.evaluate.play import simulate
     from morphbench.evaluate.protocol import rollout, run_task
     from morphbench.rundir import read_run
     from morphbench.train.policy import load_policy
 
-    shown = simulate(smoke_run, "flat", 10.2, seed=1)
-    run = read_run(smoke_run)
+    copy = tmp_path / "run"
+    shutil.copytree(smoke_run, copy, ignore=shutil.ignore_patterns("eval"))
+    shown = simulate(copy, "flat", 10.2, seed=1)
+    run = read_run(copy)
     # A 0.8 s protocol changes command at 0.4 s: its first 0.4 s are the shown run's first 10 frames.
     measured = rollout(load_policy(run, "latest"), run.body, "flat", 2, 0.8, 1, run_task(run))
     np.testing.assert_allclose(shown.times_s[:10], 0.02 * np.arange(1, 20, 2))  # every second step, 25 frames/s
@@ -244,6 +247,12 @@ def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(sm
     first, second = evaluation_commands(1, 1)[0]
     assert (shown.commands[shown.times_s <= 10.0] == first).all()
     assert (shown.commands[shown.times_s > 10.0] == second).all() and (shown.times_s > 10.0).sum() == 5
+
+    evaluate(copy, ("flat",), runs=2, duration_s=0.8, seed=1, print_fn=lambda _: None)
+    replayed = simulate(copy, "flat", 0.8, seed=1)  # now the whole evaluated run, both commands
+    np.testing.assert_allclose(replayed.qpos, measured["qpos"][::2, 0], atol=1e-6)
+    assert (replayed.commands[replayed.times_s <= 0.4 + 1e-9] == first).all()
+    assert (replayed.commands[replayed.times_s > 0.4 + 1e-9] == second).all()
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):

@@ -50,12 +50,27 @@ class Rollout:
     fallen: np.ndarray  # [frames]: the base touched the ground at or before this frame
 
 
+def evaluated_duration_s(run: rundir.RunRecord, level: int | None = None) -> float:
+    """How long the run's evaluation ran (eval/protocol.json, or eval/ladder.json for a ladder
+    level), so that play switches command when it did; the protocol's default before any evaluation."""
+    import json
+
+    path = run.directory / rundir.EVAL / (rundir.PROTOCOL if level is None else rundir.LADDER_PROTOCOL)
+    if not path.is_file():
+        return Protocol.duration_s
+    try:
+        return float(json.loads(path.read_text())["duration_s"])
+    except (ValueError, KeyError, TypeError) as error:
+        raise MorphbenchError(f"{path} is damaged ({error}); evaluate the run again.") from None
+
+
 def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.duration_s, seed: int = 0,
              which: str = "latest", level: int | None = None) -> Rollout:
     """The protocol's run 0 of `kind` at command seed `seed`, its first `duration_s`: the same
     terrain, spawn and commands for every run directory, so two bodies can be shown side by side.
-    The command changes where the protocol's does, half-way through its run, whatever
-    `duration_s` is, so a picture shows the run that `morphbench evaluate` measured. level: the
+    The command changes where the run's evaluation changed it, half-way through the duration it was
+    evaluated at (`evaluated_duration_s`), whatever `duration_s` is, so a picture shows the run
+    that `morphbench evaluate` measured. level: the
     ladder's tiling of that training level instead of the paper's evaluation difficulty."""
     run = rundir.read_run(run)
     policy, morphology = load_policy(run, which), run.body
@@ -64,7 +79,7 @@ def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.durati
     commands = evaluation_commands(seed, 1, env.config.commands)
     state = env.set_command(reset(jax.random.split(jax.random.PRNGKey(seed), 1)), jnp.asarray(commands[:, 0]))
     steps = env.config.steps(duration_s)
-    switch = second_command_step(env.config, Protocol.duration_s)  # the evaluated run's, not this picture's
+    switch = second_command_step(env.config, evaluated_duration_s(run, level))  # not this picture's
     every = max(1, round(1.0 / (VIDEO_FPS * env.config.control_dt_s)))
     qpos, qvel, asked, times, fallen, fell = [], [], [], [], [], False
     for t in range(steps):
