@@ -398,7 +398,8 @@ def test_the_shipped_studies_keep_their_recipe_hash():
             assert recipe_hash(resolve_config(record["preset"])) == record["recipe_hash"], config_path
     terrain = recipe_hash(resolve_config("terrain"))
     for later in ({"ppo.privileged_critic": True}, {"task.rewards.feet_swing_height": -0.05},
-                  {"warmup.task.rewards.feet_swing_height": -0.05}, {"task.feet_swing_height_target_m": 0.12}):
+                  {"warmup.task.rewards.feet_swing_height": -0.05}, {"task.feet_swing_height_target_m": 0.12},
+                  {"task.curriculum.stairs_tread_m": 0.3}):
         assert recipe_hash(resolve_config("terrain", later)) != terrain, later
     assert recipe_hash(resolve_config("terrain", {"task.rewards.feet_swing_height": 0.0})) == terrain
 
