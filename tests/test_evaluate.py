@@ -253,6 +253,14 @@ def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(sm
     np.testing.assert_allclose(replayed.qpos, measured["qpos"][::2, 0], atol=1e-6)
     assert (replayed.commands[replayed.times_s <= 0.4 + 1e-9] == first).all()
     assert (replayed.commands[replayed.times_s > 0.4 + 1e-9] == second).all()
+    # A damaged record is one sentence, not a traceback, and not a silent 10 s.
+    from morphbench.evaluate.play import evaluated_duration_s
+
+    for text in ("{not json", '{"runs": 2}', '{"duration_s": "long"}'):
+        (copy / "eval" / "ladder.json").write_text(text)
+        with pytest.raises(MorphbenchError, match="ladder.json' is damaged"):
+            evaluated_duration_s(run, level=2)
+    assert evaluated_duration_s(run) == 0.8
 
 
 def test_play_writes_a_video_whose_frames_differ(smoke_run, tmp_path):

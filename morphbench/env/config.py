@@ -97,7 +97,7 @@ class CurriculumConfig:
     curriculum of that kind alone."""
     stairs_tread_m: float | None = None
     """Tread of the training stairs [m]: None, the paper's (0.05 → 0.3 m with the level, so that on
-    the 0.1 m grid the low levels are 21–38° ladders of 0.1 m treads); a number, that tread at every
+    the 0.1 m grid levels 1–5 are 14–39° ladders of 0.1 m treads); a number, that tread at every
     level, as legged_gym holds 0.31 m. The ladder's stairs follow the run's (docs/terrain.md)."""
 
 

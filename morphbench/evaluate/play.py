@@ -8,6 +8,7 @@ mujoco or morphbench.env).
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import warnings
 from pathlib import Path
@@ -26,7 +27,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import (evaluation_commands, evaluation_env, run_task, second_command_step,
                                           yaw_frame_velocities)
 from morphbench.evaluate.settings import Protocol
-from morphbench.files import write_atomically
+from morphbench.files import check_regular_file, write_atomically
 from morphbench.morphology import Morphology
 from morphbench.train.policy import load_policy
 
@@ -53,15 +54,18 @@ class Rollout:
 def evaluated_duration_s(run: rundir.RunRecord, level: int | None = None) -> float:
     """How long the run's evaluation ran (eval/protocol.json, or eval/ladder.json for a ladder
     level), so that play switches command when it did; the protocol's default before any evaluation."""
-    import json
-
     path = run.directory / rundir.EVAL / (rundir.PROTOCOL if level is None else rundir.LADDER_PROTOCOL)
-    if not path.is_file():
+    if not path.exists():
         return Protocol.duration_s
+    check_regular_file(path)  # a FIFO would block the read forever
     try:
-        return float(json.loads(path.read_text())["duration_s"])
+        duration_s = json.loads(path.read_text())["duration_s"]
     except (ValueError, KeyError, TypeError) as error:
-        raise MorphbenchError(f"{path} is damaged ({error}); evaluate the run again.") from None
+        raise MorphbenchError(f"{str(path)!r} is damaged ({type(error).__name__}: {error}); "
+                              f"evaluate the run again.") from None
+    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
+        raise MorphbenchError(f"{str(path)!r} is damaged (duration_s is {duration_s!r}); evaluate the run again.")
+    return float(duration_s)
 
 
 def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.duration_s, seed: int = 0,
@@ -70,8 +74,8 @@ def simulate(run: rundir.RunLike, kind: str, duration_s: float = Protocol.durati
     terrain, spawn and commands for every run directory, so two bodies can be shown side by side.
     The command changes where the run's evaluation changed it, half-way through the duration it was
     evaluated at (`evaluated_duration_s`), whatever `duration_s` is, so a picture shows the run
-    that `morphbench evaluate` measured. level: the
-    ladder's tiling of that training level instead of the paper's evaluation difficulty."""
+    that `morphbench evaluate` measured. level: the ladder's tiling of that training level instead
+    of the paper's evaluation difficulty."""
     run = rundir.read_run(run)
     policy, morphology = load_policy(run, which), run.body
     terrain = f"eval:{kind}" if level is None else f"eval:{kind}:{level}"
