@@ -25,6 +25,7 @@ import pandas as pd  # noqa: E402
 
 from harness import run  # noqa: E402
 
+from morphbench.env.locomotion import FAMILY_LEVEL  # noqa: E402
 from morphbench.errors import MorphbenchError  # noqa: E402
 
 MAX_ENV_STEPS = 40e6
@@ -58,8 +59,10 @@ def plot(metrics: pd.DataFrame, out: Path, smooth: int = 20) -> None:
 
 
 def training_table(results, quick_minutes: float | None) -> str:
+    families = [c for c in results.metrics.columns if c.startswith(FAMILY_LEVEL)]
     lines = ["| run | iterations | env steps | training time | steps/s | mean level, last 50 it. | "
-             "tracking lin / yaw, last 50 it. | budget |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             + (f"by family ({', '.join(c[len(FAMILY_LEVEL):] for c in families)}) | " if families else "")
+             + "tracking lin / yaw, last 50 it. | budget |", "| --- " * (8 + bool(families)) + "|"]
     iterations = results.spec.train_config().iterations
     for name, part in results.metrics.groupby("run_name"):
         last = part.tail(50)
@@ -70,6 +73,7 @@ def training_table(results, quick_minutes: float | None) -> str:
             budget.append(f"{ratio:.1f}× the quick preset ({'within' if ratio <= MAX_QUICK_MULTIPLE else 'over'} 10×)")
         lines.append(f"| {name} | {int(part['iteration'].iloc[-1])} of {iterations} | {steps / 1e6:.2f} M | "
                      f"{minutes:.1f} min | {steps / part['wall_s'].iloc[-1]:,.0f} | {last['terrain_level'].mean():.2f} | "
+                     + (" / ".join(f"{last[c].mean():.1f}" for c in families) + " | " if families else "") +
                      f"{last['tracking_lin_vel'].mean():.2f} / {last['tracking_ang_vel'].mean():.2f} | "
                      f"{'; '.join(budget)} |")
     return "\n".join(lines)

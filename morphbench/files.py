@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import json
 import os
 import stat
 import tempfile
@@ -177,6 +178,23 @@ def check_regular_file(path: str | os.PathLike) -> None:
     path = Path(path)
     if (path.exists() or path.is_symlink()) and not stat.S_ISREG(path.lstat().st_mode):
         raise MorphbenchError(f"{str(path)!r} is not a regular file; remove it and rerun.")
+
+
+def read_json_object(path: str | os.PathLike, remedy: str) -> dict:
+    """A JSON object from a file; one sentence naming the file, what is wrong and `remedy` (what
+    to do about it) for a damaged one or one that is not a regular file (a FIFO would block the
+    read forever). A missing file raises FileNotFoundError, for the caller to word."""
+    path = Path(path)
+    check_regular_file(path)
+    try:
+        record = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        raise MorphbenchError(f"{str(path)!r} is damaged ({type(error).__name__}: {str(error)[:200]}); {remedy}.") from None
+    if not isinstance(record, dict):
+        raise MorphbenchError(f"{str(path)!r} is damaged (not a JSON object); {remedy}.")
+    return record
 
 
 def open_no_follow(path: str | os.PathLike, mode: str) -> IO:

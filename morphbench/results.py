@@ -22,14 +22,13 @@ Runs that have not finished still contribute what they have (their training curv
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.files import check_regular_file
+from morphbench.files import check_regular_file, read_json_object
 from morphbench.morphology import AXES
 from morphbench.sweep import spec as sweep_spec
 from morphbench.sweep.runner import RUNS_DIR, SWEEP_FILE, run_status, runs_of
@@ -150,13 +149,10 @@ def _read_table(path: Path, reader) -> pd.DataFrame:
 
 
 def _read_json(path: Path) -> dict:
-    def read(p: Path) -> dict:
-        record = json.loads(p.read_text())
-        if not isinstance(record, dict):
-            raise ValueError("not a JSON object")
-        return record
-
-    return _read_table(path, read)
+    try:
+        return read_json_object(path, "rerun the sweep or `morphbench evaluate` for that run to write it anew")
+    except FileNotFoundError:
+        raise MorphbenchError(f"{str(path)!r} is missing; rerun the sweep to write it.") from None
 
 
 def _numeric(frame: pd.DataFrame, columns: list[str], path: Path) -> pd.DataFrame:

@@ -213,6 +213,16 @@ def test_metrics_report_every_reward_term(curriculum_env):
     assert terms == {f"reward/{name}" for name in weighted}
     assert "feet_air_time" in weighted and "feet_clearance" not in weighted  # a term at weight 0 is off, not logged
     assert 1.0 <= float(state.metrics["terrain_level"].mean()) <= 5.0
+    # Each family's level: the robot's own level under its column's family, NaN under the others.
+    kinds = curriculum_env.env.terrain.kinds
+    families = {k[len("terrain_level/"):]: np.asarray(v) for k, v in state.metrics.items() if k.startswith("terrain_level/")}
+    assert set(families) == set(kinds) == {"smooth_slope", "rough_slope", "stairs_up", "stairs_down", "random_obstacles"}
+    level, column = np.asarray(state.metrics["terrain_level"]), np.asarray(state.info["terrain_col"])
+    for family, levels in families.items():
+        own = np.array([kinds[c] == family for c in column])
+        np.testing.assert_array_equal(levels[own], level[own])
+        assert np.isnan(levels[~own]).all()
+    assert sum(np.isfinite(v) for v in families.values()).tolist() == [1] * CURRICULUM_ROBOTS
 
 
 def test_training_wrapper_is_vmap_only(curriculum_env):

@@ -256,7 +256,7 @@ def test_play_replays_the_evaluations_run_0_and_changes_command_where_it_does(sm
     # A damaged record is one sentence, not a traceback, and not a silent 10 s.
     from morphbench.evaluate.play import evaluated_duration_s
 
-    for text in ("{not json", '{"runs": 2}', '{"duration_s": "long"}'):
+    for text in ("{not json", "[0.8]", '{"runs": 2}', '{"duration_s": "long"}'):
         (copy / "eval" / "ladder.json").write_text(text)
         with pytest.raises(MorphbenchError, match="ladder.json' is damaged"):
             evaluated_duration_s(run, level=2)

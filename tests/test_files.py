@@ -194,3 +194,23 @@ def test_a_really_full_disk_leaves_whole_files_or_none(small_disk):
         ["spot_stroke_150mm.urdf", "spot_stroke_150mm.xml", "x.npz"])
     with np.load(small_disk / "x.npz") as saved:
         assert saved["heights"].shape == (80, 80)
+
+
+def test_a_json_record_is_an_object_or_one_sentence_naming_the_file_and_the_remedy(tmp_path):
+    from morphbench.files import read_json_object
+
+    good = tmp_path / "good.json"
+    good.write_text('{"duration_s": 20.0}')
+    assert read_json_object(good, "evaluate again") == {"duration_s": 20.0}
+    for name, text, detail in (("cut.json", '{"duration', "JSONDecodeError"), ("list.json", "[20.0]", "not a JSON object"),
+                               ("bytes.json", b"\xff\xfe{", "UnicodeDecodeError")):
+        path = tmp_path / name
+        path.write_bytes(text) if isinstance(text, bytes) else path.write_text(text)
+        with pytest.raises(MorphbenchError, match=rf"'{path}' is damaged \({detail}.*\); evaluate again\.$"):
+            read_json_object(path, "evaluate again")
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)  # would block a plain read forever
+    with pytest.raises(MorphbenchError, match="is not a regular file"):
+        read_json_object(fifo, "evaluate again")
+    with pytest.raises(FileNotFoundError):
+        read_json_object(tmp_path / "absent.json", "evaluate again")

@@ -25,6 +25,7 @@ from morphbench.train import checkpoint
 from morphbench.train.config import recipe_hash, resolve_config, task_config, warmup_task_config
 from morphbench.evaluate.export import NumpyPolicy, export_numpy, export_policy
 from morphbench.train.policy import load_policy, load_training_state, squashed_mean
+from morphbench.terrain.generators import TRAINING_KINDS
 from morphbench.train.ppo import Learner
 
 REQUIRED_COLUMNS = {"iteration", "env_steps", "wall_s", "episode_reward", "tracking_lin_vel", "tracking_ang_vel",
@@ -488,6 +489,15 @@ def test_a_run_with_a_privileged_critic_evaluates_and_exports_on_the_policys_obs
                  "--set", "warmup.iterations=2", "--set", "iterations=4"]) == 0
     run = rundir.read_run(run_dir)
     assert (run.observation_size, run.policy_observation_size) == (279 + 264 + 2, 279)
+    # The map's families get their own level columns when the map stage starts: blank on flat ground.
+    rows = _rows(run_dir)
+    families = [c for c in rows[0] if c.startswith("terrain_level/")]
+    assert sorted(families) == sorted(f"terrain_level/{k}" for k in TRAINING_KINDS)
+    assert [r[families[0]] for r in rows[:2]] == ["", ""] and [float(r["terrain_level"]) for r in rows[:2]] == [0, 0]
+    for row in rows[2:]:
+        levels = [float(row[c]) for c in families if row[c] != "nan"]
+        assert levels and all(1 <= v <= 12 for v in levels)
+        assert min(levels) <= float(row["terrain_level"]) <= max(levels)
     env, reset, step, _ = evaluation_env(run.body, "eval:smooth_slope", 0, run_task(run))
     assert env.observation_size == 279
     policy = load_policy(run_dir, "latest")

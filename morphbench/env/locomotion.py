@@ -35,6 +35,8 @@ from morphbench.terrain.scan import HeightFieldArrays, ScanGrid, height_scan, te
 EDGE_MARGIN_M = 1.5
 """An episode ends (as a time-out, not a fall) when the base comes this close to the height
 field's edge: the scan reaches 1 m ahead, and past the edge the robot would fall into nothing."""
+FAMILY_LEVEL = "terrain_level/"
+"""Prefix of the per-family curriculum levels in the metrics (`terrain_level/stairs_up`, ...)."""
 
 
 class PhysicsState(NamedTuple):
@@ -215,6 +217,7 @@ class LocomotionEnv(Env):
             terrain_level=self._level_of(info["terrain_row"]),
             blown_up=blown_up.astype(jnp.float32),
         )
+        metrics.update(self._family_levels(info["terrain_row"], info["terrain_col"]))
         metrics = {**self._zero_metrics(), **metrics}
         physics = PhysicsState(qpos, qvel, sensors)
         safe = jax.tree.map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), physics)
@@ -258,7 +261,22 @@ class LocomotionEnv(Env):
     def _zero_metrics(self) -> dict[str, jax.Array]:
         names = [f"reward/{n}" for n in REWARD_TERMS if getattr(self.config.rewards, n) != 0.0]
         names += ["tracking_lin_vel", "tracking_ang_vel", "terrain_level", "blown_up"]
+        names += [f"{FAMILY_LEVEL}{kind}" for kind in self._families]
         return {name: jnp.zeros(()) for name in names}
+
+    @property
+    def _families(self) -> tuple[str, ...]:
+        """The curriculum map's families, in column order; none off the curriculum."""
+        return tuple(dict.fromkeys(self.terrain.kinds)) if self.curriculum else ()
+
+    def _family_levels(self, row: jax.Array, col: jax.Array) -> dict[str, jax.Array]:
+        """`terrain_level/KIND`: the robot's level under its own family's name, NaN under the
+        others, so that a NaN-skipping mean over robots is each family's mean level."""
+        kinds = self.terrain.kinds
+        level = self._level_of(row)
+        own = jnp.asarray([[kind == family for family in self._families] for kind in kinds])[col]
+        return {f"{FAMILY_LEVEL}{family}": jnp.where(own[i], level, jnp.nan)
+                for i, family in enumerate(self._families)}
 
     def _at_edge(self, xy: jax.Array) -> jax.Array:
         """Whether the base is within EDGE_MARGIN_M of the height field's edge (never on a plane)."""

@@ -8,7 +8,6 @@ mujoco or morphbench.env).
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import warnings
 from pathlib import Path
@@ -27,7 +26,7 @@ from morphbench.errors import MorphbenchError
 from morphbench.evaluate.protocol import (evaluation_commands, evaluation_env, run_task, second_command_step,
                                           yaw_frame_velocities)
 from morphbench.evaluate.settings import Protocol
-from morphbench.files import check_regular_file, write_atomically
+from morphbench.files import read_json_object, write_atomically
 from morphbench.morphology import Morphology
 from morphbench.train.policy import load_policy
 
@@ -57,12 +56,7 @@ def evaluated_duration_s(run: rundir.RunRecord, level: int | None = None) -> flo
     path = run.directory / rundir.EVAL / (rundir.PROTOCOL if level is None else rundir.LADDER_PROTOCOL)
     if not path.exists():
         return Protocol.duration_s
-    check_regular_file(path)  # a FIFO would block the read forever
-    try:
-        duration_s = json.loads(path.read_text())["duration_s"]
-    except (ValueError, KeyError, TypeError) as error:
-        raise MorphbenchError(f"{str(path)!r} is damaged ({type(error).__name__}: {error}); "
-                              f"evaluate the run again.") from None
+    duration_s = read_json_object(path, "evaluate the run again").get("duration_s")
     if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
         raise MorphbenchError(f"{str(path)!r} is damaged (duration_s is {duration_s!r}); evaluate the run again.")
     return float(duration_s)

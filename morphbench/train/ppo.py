@@ -289,7 +289,8 @@ class Learner:
             "episodes_ended": ended,
             "episode_reward": jnp.sum(logged["ended_return"]) / jnp.maximum(ended, 1.0),
             "episode_length": jnp.sum(logged["ended_length"]) / jnp.maximum(ended, 1.0),
-            **{name: jnp.mean(value) for name, value in logged["metrics"].items()},
+            # NaN marks a robot a metric does not describe (a family's level, robots on another family).
+            **{name: jnp.nanmean(value) for name, value in logged["metrics"].items()},
             **{f"loss/{name}": jnp.mean(value) for name, value in losses.items()},
         }
         return new_state, env_state, summary

@@ -19,7 +19,7 @@ from morphbench import rundir
 from morphbench.env import make_env, wrap_for_training
 from morphbench.env.observation import CRITIC
 from morphbench.errors import MorphbenchError
-from morphbench.files import open_no_follow, remove_stale_temporaries, write_text_atomically
+from morphbench.files import open_no_follow, remove_stale_temporaries, write_atomically, write_text_atomically
 from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
@@ -129,13 +129,17 @@ class MetricsLog:
                    if int(r["iteration"]) > best_after_iteration]
         self.best_reward = max((x for x in rewards if math.isfinite(x)), default=-math.inf)
 
+    def _write_all(self, path: Path) -> None:
+        with open_no_follow(path, "w") as handle:
+            writer = csv.DictWriter(handle, self.columns, extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(self.rows)
+
     def start(self) -> None:
+        remove_stale_temporaries(self.run_dir, [rundir.METRICS])  # what a killed rewrite left
         # Rows after the checkpoint we resume from are dropped, so no iteration appears twice.
         if self.columns:
-            with open_no_follow(self.path, "w") as handle:
-                writer = csv.DictWriter(handle, self.columns)
-                writer.writeheader()
-                writer.writerows(self.rows)
+            self._write_all(self.path)
         elif self.path.exists():
             self.path.unlink()
         from tensorboardX import SummaryWriter
@@ -147,9 +151,16 @@ class MetricsLog:
             self.columns = list(FIRST_COLUMNS) + sorted(k for k in row if k not in FIRST_COLUMNS)
             with open_no_follow(self.path, "w") as handle:
                 csv.DictWriter(handle, self.columns).writeheader()
+        added = sorted(k for k in row if k not in self.columns)
+        if added:
+            # A stage logs what the one before did not (the map's families after a flat warm-up):
+            # the file gets the new columns, blank in the rows before.
+            self.columns += added
+            write_atomically(self.path, lambda tmp: self._write_all(tmp))
         with open_no_follow(self.path, "a") as handle:
             csv.DictWriter(handle, self.columns, extrasaction="ignore").writerow(row)
             handle.flush()
+        self.rows.append({k: str(v) for k, v in row.items()})
         for name, value in row.items():
             if name != "iteration" and math.isfinite(value):
                 self.tensorboard.add_scalar(name, value, int(row["iteration"]))
