@@ -22,6 +22,7 @@ import pandas as pd  # noqa: E402
 from harness import run  # noqa: E402
 
 from morphbench import rundir  # noqa: E402
+from morphbench.env.locomotion import FAMILY_LEVEL  # noqa: E402
 from morphbench.errors import MorphbenchError  # noqa: E402
 
 PANELS = (
@@ -36,20 +37,31 @@ LEVEL_PANEL = ("terrain_level", "mean curriculum level (1–12)")
 
 
 def plot(runs: dict[str, Path], out: Path, smooth: int = 10) -> None:
+    """One panel per metric, one line per run; runs on the curriculum map get the mean level and,
+    where logged, a second row with each family's level (`terrain_level/KIND`)."""
     every = {label: pd.read_csv(run / rundir.METRICS) for label, run in runs.items()}
     on_curriculum = any(m.get("terrain_level", pd.Series([0.0])).max() > 0 for m in every.values())
-    panels = PANELS + (LEVEL_PANEL,) * on_curriculum  # flat runs have no level to show
-    figure, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), constrained_layout=True)
-    for label, metrics in every.items():
-        steps = metrics["env_steps"] / 1e6
-        for axis, (column, title) in zip(axes, panels):
-            if column in metrics:
-                axis.plot(steps, metrics[column].rolling(smooth, min_periods=1).mean(), label=label, lw=1.4)
-    for axis, (_, title) in zip(axes, panels):
-        axis.set_title(title, fontsize=10)
-        axis.set_xlabel("env steps [M]")
-        axis.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    rows = [list(PANELS + (LEVEL_PANEL,) * on_curriculum)]  # flat runs have no level to show
+    families = sorted({c for m in every.values() for c in m.columns if c.startswith(FAMILY_LEVEL)})
+    if families:
+        rows.append([(c, f"{c[len(FAMILY_LEVEL):]} level (1–12)") for c in families])
+    columns = max(len(r) for r in rows)
+    figure, axes = plt.subplots(len(rows), columns, figsize=(4.2 * columns, 3.4 * len(rows)),
+                                constrained_layout=True, squeeze=False)
+    for row, panels in enumerate(rows):
+        for axis, (column, title) in zip(axes[row], panels):
+            for index, (label, metrics) in enumerate(every.items()):
+                if column in metrics:  # a run's colour is the same in every panel
+                    axis.plot(metrics["env_steps"] / 1e6, metrics[column].rolling(smooth, min_periods=1).mean(),
+                              label=label, lw=1.4, color=f"C{index}")
+            if row:
+                axis.set_ylim(0, 12.5)  # the families on one scale
+            axis.set_title(title, fontsize=10)
+            axis.set_xlabel("env steps [M]")
+            axis.grid(alpha=0.3)
+        for axis in axes[row][len(panels):]:
+            axis.set_visible(False)
+    axes[0][0].legend(fontsize=8)
     figure.savefig(out, dpi=110)
 
 

@@ -58,6 +58,10 @@ def plot(metrics: pd.DataFrame, out: Path, smooth: int = 20) -> None:
     figure.savefig(out, dpi=110)
 
 
+def _level(value: float) -> str:
+    return "–" if math.isnan(value) else f"{value:.1f}"  # a run trained before the families were logged
+
+
 def training_table(results, quick_minutes: float | None) -> str:
     families = [c for c in results.metrics.columns if c.startswith(FAMILY_LEVEL)]
     lines = ["| run | iterations | env steps | training time | steps/s | mean level, last 50 it. | "
@@ -73,7 +77,7 @@ def training_table(results, quick_minutes: float | None) -> str:
             budget.append(f"{ratio:.1f}× the quick preset ({'within' if ratio <= MAX_QUICK_MULTIPLE else 'over'} 10×)")
         lines.append(f"| {name} | {int(part['iteration'].iloc[-1])} of {iterations} | {steps / 1e6:.2f} M | "
                      f"{minutes:.1f} min | {steps / part['wall_s'].iloc[-1]:,.0f} | {last['terrain_level'].mean():.2f} | "
-                     + (" / ".join(f"{last[c].mean():.1f}" for c in families) + " | " if families else "") +
+                     + (" / ".join(_level(last[c].mean()) for c in families) + " | " if families else "") +
                      f"{last['tracking_lin_vel'].mean():.2f} / {last['tracking_ang_vel'].mean():.2f} | "
                      f"{'; '.join(budget)} |")
     return "\n".join(lines)
