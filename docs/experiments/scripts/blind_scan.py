@@ -2,7 +2,7 @@
 blinded: every scan point replaced by the point under the base, which is what a flat-trained policy
 saw on flat ground.
 
-Usage: python docs/experiments/scripts/blind_scan.py RUN_DIR OUT_DIR [--runs 20] [--terrains smooth_slope]
+Usage: python docs/experiments/scripts/blind_scan.py RUN_DIR [OUT_DIR] [--runs 20] [--terrains smooth_slope] [--levels 2,6]
 Writes OUT_DIR/seen and OUT_DIR/blind (copies of the run, each with its eval/), prints both.
 With --levels 2,4 it runs the ladder's tilings of those training levels instead (nothing written):
 each terrain and level seen and blind, its falls and its speed against the commanded.
@@ -68,13 +68,15 @@ def ladder_levels(args) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", type=Path)
-    parser.add_argument("out_dir", type=Path)
+    parser.add_argument("out_dir", type=Path, nargs="?", help="where the two evaluated copies go (not with --levels)")
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrains", default="smooth_slope")
     parser.add_argument("--levels", default=None, help="ladder levels, e.g. 2,4 (the paper's tiling if not given)")
     args = parser.parse_args()
     if args.levels:
         return ladder_levels(args)
+    if args.out_dir is None:
+        parser.error("OUT_DIR is needed unless --levels is given")
     scan = scan_slice(rundir.read_run(args.run_dir))  # a clear error before anything is copied
     import morphbench.evaluate.protocol as protocol
 
