@@ -255,7 +255,8 @@ def test_training_restarts_only_the_robots_that_are_done_as_vmap_would(curriculu
         np.testing.assert_allclose(got.obs, expected.obs, rtol=0, atol=1e-6)
         for (path, want), have in zip(jax.tree_util.tree_leaves_with_path(expected.replace(obs=0)),
                                       jax.tree.leaves(got.replace(obs=0))):
-            assert np.array_equal(np.asarray(want), np.asarray(have)), jax.tree_util.keystr(path)
+            # NaN where a metric does not describe a robot (another family's level) equals NaN.
+            assert np.array_equal(np.asarray(want), np.asarray(have), equal_nan=True), jax.tree_util.keystr(path)
 
 
 def test_flat_ground_is_a_plane_and_other_terrains_a_height_field(flat_mujoco, curriculum_env):
