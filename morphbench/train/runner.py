@@ -156,7 +156,7 @@ class MetricsLog:
             # A stage logs what the one before did not (the map's families after a flat warm-up):
             # the file gets the new columns, blank in the rows before.
             self.columns += added
-            write_atomically(self.path, lambda tmp: self._write_all(tmp))
+            write_atomically(self.path, self._write_all)
         with open_no_follow(self.path, "a") as handle:
             csv.DictWriter(handle, self.columns, extrasaction="ignore").writerow(row)
             handle.flush()
