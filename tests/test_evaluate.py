@@ -119,6 +119,14 @@ def test_an_adapted_policy_is_the_one_evaluated(smoke_run, evaluated, tmp_path):
     assert (cot["mean_speed_mps"] < 0.05).all() and not cot["fell"].any()
     trained = evaluated[0][evaluated[0]["terrain"] == "flat"]
     assert not np.allclose(cot["mean_speed_mps"], trained["mean_speed_mps"])
+    # The ladder takes the same wrapper (blind_scan.py --levels blinds the policy through it).
+    from morphbench.evaluate.ladder import evaluate_ladder
+
+    seen.clear()
+    evaluate_ladder(copy, ("smooth_slope",), (2,), runs=2, duration_s=2.0, seed=1, print_fn=lambda _: None,
+                    adapt_policy=hold_the_home_pose)
+    ladder = pd.read_csv(copy / "eval" / "ladder.csv")
+    assert seen == [(2, 291)] * 100 and (ladder["mean_speed_mps"] < 0.05).all()
 
 
 def test_unknown_terrains_and_runs_without_a_policy_are_clear_errors(smoke_run, tmp_path, capsys):

@@ -40,8 +40,10 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
                     levels: tuple[int, ...] = LADDER_LEVELS, runs: int = Protocol.runs,
                     duration_s: float = Protocol.duration_s, seed: int = Protocol.seed,
                     which: str = Protocol.checkpoint, action: str = Protocol.action,
-                    print_fn: Callable[[str], None] = functools.partial(print, flush=True)) -> Path:
-    """Run the ladder; writes RUN_DIR/eval/ladder.csv and eval/ladder.json (what was run)."""
+                    print_fn: Callable[[str], None] = functools.partial(print, flush=True),
+                    adapt_policy: Callable[[Callable], Callable] | None = None) -> Path:
+    """Run the ladder; writes RUN_DIR/eval/ladder.csv and eval/ladder.json (what was run).
+    adapt_policy wraps the loaded policy, as in `protocol.evaluate` (docs/experiments/scripts/blind_scan.py)."""
     unknown = [kind for kind in kinds if kind not in generators.TRAINING_KINDS]
     if unknown or not kinds:
         raise MorphbenchError(f"The ladder climbs the training families ({', '.join(generators.TRAINING_KINDS)}), "
@@ -50,6 +52,8 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
     existing_output_folder(run.directory / rundir.EVAL, "evaluation")  # before the rollouts, not after
     checked = Protocol(",".join(kinds), runs, duration_s, seed, which, action).checked()
     policy = load_policy(run, which, action)
+    if adapt_policy is not None:
+        policy = adapt_policy(policy)
     morphology, task = run.body, run_task(run)
     frames = []
     for number, (kind, level) in enumerate([(k, lv) for k in kinds for lv in levels], 1):

@@ -2,10 +2,11 @@
 blinded: every scan point replaced by the point under the base, which is what a flat-trained policy
 saw on flat ground.
 
-Usage: python docs/experiments/scripts/blind_scan.py RUN_DIR [OUT_DIR] [--runs 20] [--terrains smooth_slope] [--levels 2,6]
-Writes OUT_DIR/seen and OUT_DIR/blind (copies of the run, each with its eval/), prints both.
-With --levels 2,4 it runs the ladder's tilings of those training levels instead (nothing written):
-each terrain and level seen and blind, its falls and its speed against the commanded.
+Usage: python docs/experiments/scripts/blind_scan.py RUN_DIR OUT_DIR [--runs 20] [--terrains smooth_slope] [--levels 2,6]
+Writes OUT_DIR/seen and OUT_DIR/blind (copies of the run, each evaluated by the protocol into its
+eval/), prints both. With --levels 2,6 each copy runs the difficulty ladder's tilings of those
+training levels instead (`ladder.evaluate_ladder`, eval/ladder.csv), as `morphbench evaluate
+--levels` would, the blind copy blinded.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ import jax.numpy as jnp
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))  # harness.py is there
 from harness import run  # noqa: E402
-from morphbench import rundir
+from morphbench import rundir  # noqa: E402
+from morphbench.evaluate.settings import parse_levels  # noqa: E402
 from morphbench.terrain.scan import ScanGrid
 
 SCAN = ScanGrid()
@@ -44,40 +46,17 @@ def scan_slice(record: rundir.RunRecord) -> slice:
     return env.observation_slices["heights"]
 
 
-def ladder_levels(args) -> None:
-    """Seen against blind on the ladder's tilings, printed (the protocol's runs, commands and seed)."""
-    import numpy as np
-
-    from morphbench.evaluate.protocol import Protocol, rollout, run_task, tables
-    from morphbench.train.policy import load_policy
-
-    record = rundir.read_run(args.run_dir)
-    policy, task = load_policy(record, Protocol.checkpoint), run_task(record)
-    acting = {"seen": policy, "blind": blinded(policy, scan_slice(record))}
-    for kind in args.terrains.split(","):
-        for level in (int(x) for x in args.levels.split(",")):
-            for mode, act in acting.items():
-                data = rollout(act, record.body, kind, args.runs, Protocol.duration_s, Protocol.seed, task, level)
-                rows, _ = tables(data, kind, Protocol.seed, record.body.stroke_m)
-                commanded = np.linalg.norm(data["command"][..., :2], axis=-1).mean()
-                speed = np.mean([r["mean_speed_mps"] for r in rows])
-                print(f"{kind:<12} level {level:>2}  {mode:<5}  fell {sum(r['fell'] for r in rows)}/{args.runs}  "
-                      f"speed {speed / commanded:4.0%} of commanded", flush=True)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", type=Path)
-    parser.add_argument("out_dir", type=Path, nargs="?", help="where the two evaluated copies go (not with --levels)")
+    parser.add_argument("out_dir", type=Path, help="where the two evaluated copies go")
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--terrains", default="smooth_slope")
     parser.add_argument("--levels", default=None, help="ladder levels, e.g. 2,4 (the paper's tiling if not given)")
     args = parser.parse_args()
-    if args.levels:
-        return ladder_levels(args)
-    if args.out_dir is None:
-        parser.error("OUT_DIR is needed unless --levels is given")
+    levels = parse_levels(args.levels) if args.levels else None
     scan = scan_slice(rundir.read_run(args.run_dir))  # a clear error before anything is copied
+    import morphbench.evaluate.ladder as ladder
     import morphbench.evaluate.protocol as protocol
 
     for mode in ("seen", "blind"):
@@ -86,8 +65,11 @@ def main() -> None:
             shutil.rmtree(out)
         shutil.copytree(args.run_dir, out, ignore=shutil.ignore_patterns("tensorboard", "eval"))
         print(mode, flush=True)
-        protocol.evaluate(out, tuple(args.terrains.split(",")), runs=args.runs,
-                          adapt_policy=functools.partial(blinded, scan=scan) if mode == "blind" else None)
+        adapt = functools.partial(blinded, scan=scan) if mode == "blind" else None
+        if levels:
+            ladder.evaluate_ladder(out, tuple(args.terrains.split(",")), levels, runs=args.runs, adapt_policy=adapt)
+        else:
+            protocol.evaluate(out, tuple(args.terrains.split(",")), runs=args.runs, adapt_policy=adapt)
 
 
 if __name__ == "__main__":
