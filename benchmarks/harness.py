@@ -59,6 +59,25 @@ def checked_runs(run_dirs, terrains: str = "all", runs: int = 5) -> tuple[dict[s
     return {run_dir: rundir.read_run(run_dir) for run_dir in run_dirs}, checked
 
 
+def parse_cases(text: str, families: tuple[str, ...], paper_kinds: tuple[str, ...] = ()) -> list[tuple[str, int]]:
+    """A script's --cases, 'stairs_up:1,flat:0' → [(kind, level)]: one of `families` at a ladder
+    level 1-12, or one of `paper_kinds` at 0 (the paper's evaluation difficulty); anything else is
+    one sentence."""
+    from morphbench.terrain.generators import MAX_LEVEL, MIN_LEVEL
+
+    cases = []
+    for case in text.split(","):
+        kind, _, level = case.partition(":")
+        ok = level.isdigit() and ((kind in families and MIN_LEVEL <= int(level) <= MAX_LEVEL)
+                                  or (kind in paper_kinds and int(level) == 0))
+        if not ok:
+            paper = f", or KIND:0 (the paper's difficulty) with KIND one of {', '.join(paper_kinds)}" if paper_kinds else ""
+            raise MorphbenchError(f"--cases takes KIND:LEVEL with KIND one of {', '.join(families)} and LEVEL "
+                                  f"{MIN_LEVEL}-{MAX_LEVEL}{paper}, comma separated; got {case!r}.")
+        cases.append((kind, int(level)))
+    return cases
+
+
 def run(main: Callable[[], None]) -> None:
     """Call a script's main; a bad input (a MorphbenchError) is one sentence on stderr and exit status 2."""
     try:

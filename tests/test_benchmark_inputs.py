@@ -32,6 +32,15 @@ CASES = [
     ("env_throughput.py", ["--repeats", "0"], "at least 1"),
     ("scene_sensors.py", ["--iterations", "0"], "at least 1"),
     ("task_step_profile.py", ["--rounds", "0"], "from 1 to 100, got 0"),
+    ("box_stairs.py", ["{missing}"], "is not a training run"),
+    ("box_stairs.py", ["{missing}", "--cases", "wavy:1"], "KIND one of stairs_up, stairs_down and LEVEL 1-12"),
+    ("box_stairs.py", ["{missing}", "--cases", "stairs_up:1,stairs_down:1", "--boxes"], "one case"),
+    ("stairs_speed_torque.py", ["{missing}"], "is not a training run"),
+    ("falls_last_second.py", ["{missing}"], "is not a training run"),
+    ("falls_last_second.py", ["{missing}", "--terrain", "lava"], "Unknown terrain kind"),
+    ("falls_last_second.py", ["{missing}", "--level", "13"], "from 1 to 12"),
+    ("stairs_speed_torque.py", ["{missing}", "--cases", "stairs_up:13"], "KIND:0 (the paper's difficulty)"),
+    ("stairs_speed_torque.py", ["{missing}", "--hip-scale", "0"], "must be positive"),
 ]
 
 
