@@ -374,8 +374,9 @@ def _protocol_help(field: str, default: object) -> str:
     return f"{text[0].lower()}{text[1:]} (default {default})"
 
 
-RUN_DIR_HELP = ("a directory written by morphbench train, or a shipped policy: shipped:quick/0-s0 or "
-                "shipped:quick/0.15-s0 (the README's, copied to results/shipped/quick/ on first use)")
+RUN_DIR_HELP = ("a directory written by morphbench train, or a shipped policy: shipped:quick/0-s0, "
+                "shipped:quick/0.15-s0, shipped:terrain/0-s2 or shipped:terrain/0.15-s2 (the README's, copied to "
+                "results/shipped/STUDY/ on first use)")
 RUN_DIR = path("run_dir", metavar="RUN_DIR", help=RUN_DIR_HELP)
 POLICY_ACTION = arg("--policy-action", default=Protocol.action, choices=rundir.POLICY_ACTIONS,
                     help=f"the deterministic policy's action: the tanh-normal's mean, or tanh of the mean before the "
@@ -436,8 +437,8 @@ COMMANDS = (
              path("--save", metavar="F.npz", help="write `heights` (float32, m) and `horizontal_scale` (m)"),
              path("--image", metavar="F.png", help="draw the tile as a shaded 3-D surface (.png, .pdf, .svg)"))),
     Command("train", "train one Spot variant with the PPO recipe; resumable",
-            "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick (sized for a 2-core "
-            "CPU), smoke (a few iterations, for tests). Writes config.json, model/, metrics.csv, tensorboard/ and "
+            "Train one Spot variant with Brax PPO. Presets: paper (Table I, for a GPU), quick (flat ground, sized for a "
+            "2-core CPU), terrain (flat ground, then the curriculum map, on a CPU), smoke (a few iterations, for tests). Writes config.json, model/, metrics.csv, tensorboard/ and "
             "checkpoints/ into --out.",
             _command_train,
             (*body(f"prismatic stroke in metres, 0 to {MAX_STROKE_M:g}"),
@@ -538,8 +539,8 @@ COMMANDS = (
             "the CoT table as CSV, Markdown and LaTeX, paired comparisons against stroke 0, the CoT-vs-stroke curves "
             "and index.html. Runs trained with different recipes are refused.",
             _command_report,
-            (path("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick: the "
-                 "README's policies, copied to results/shipped/quick/, evaluated and walked there first"),
+            (path("sweep_dir", metavar="DIR", help="a directory written by morphbench sweep, or shipped:quick or "
+                 "shipped:terrain: the README's policies, copied to results/shipped/STUDY/, evaluated and walked there first"),
              arg("--allow-mixed-recipes", action="store_true",
                  help="compare runs even if their recipe hashes differ (the page says so)"))),
 )

@@ -42,7 +42,7 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     assert record["stroke_m"] == 0.15 and record["preset"] == "smoke" and record["backend"] == "mujoco"
     assert len(record["recipe_hash"]) == 16 and record["code"]["commit"]
     assert {"jax", "brax", "mujoco", "mujoco-mjx"} <= set(record["libraries"])
-    assert record["device"]["platform"] == "cpu"
+    assert record["device"]["platform"] == "cpu" and " family " in record["device"]["cpu"]
     assert (record["observation_size"], record["action_size"]) == (291, 16)
     assert sorted(p.name for p in (smoke_run / "model").iterdir()) == ["spot_stroke_150mm.urdf", "spot_stroke_150mm.xml"]
     rows = _rows(smoke_run)
@@ -509,3 +509,15 @@ def test_a_run_with_a_privileged_critic_evaluates_and_exports_on_the_policys_obs
     path = export_numpy(run_dir, tmp_path / "policy.npz", "latest")
     obs = np.asarray(state.obs)
     np.testing.assert_allclose(NumpyPolicy(path)(obs), np.asarray(policy(state.obs)), atol=1e-5)
+
+
+def test_the_cpu_identity_names_family_model_and_vector_unit(tmp_path):
+    from morphbench.train.provenance import cpu_identity
+
+    cpuinfo = tmp_path / "cpuinfo"
+    processor = "vendor_id\t: AuthenticAMD\ncpu family\t: {family}\nmodel\t\t: {model}\nflags\t\t: fpu sse2 {flags}\n\n"
+    cpuinfo.write_text(processor.format(family=26, model=2, flags="avx avx2 avx512f") * 2)
+    assert cpu_identity(cpuinfo) == "AuthenticAMD family 26 model 2, avx512f"
+    cpuinfo.write_text(processor.format(family=25, model=1, flags="avx avx2"))
+    assert cpu_identity(cpuinfo) == "AuthenticAMD family 25 model 1, avx2"
+    assert cpu_identity(tmp_path / "absent") != ""

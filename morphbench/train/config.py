@@ -127,8 +127,8 @@ PRESETS: dict[str, TrainConfig] = {
     # Table I on the curriculum, for a GPU: 1500 iterations as in legged_gym (≈ 74 M env steps).
     "paper": TrainConfig(preset="paper", ppo=PPOConfig(), iterations=1500),
     # Sized for a 2-core CPU (docs/learning.md): flat ground, smaller networks, and 256 robots, so
-    # that the 4.9 M env steps it affords buy 800 PPO updates rather than 200. A constant learning
-    # rate and a small entropy cost let the spread narrow; the paper's 0.01 holds it at 0.7. One
+    # that the 4.9 M env steps it affords buy 800 PPO iterations rather than 100 at the paper's
+    # 2048. A constant learning rate and a small entropy cost let the spread narrow; the paper's 0.01 holds it at 0.7. One
     # learned spread per action (not one per state) learns faster and walks more precisely. A
     # discount of 0.97 (MuJoCo Playground's; a 0.7 s horizon instead of 2 s) leaves the robots
     # standing for fewer iterations on every seed tried. A [128, 128] value network instead of

@@ -39,4 +39,21 @@ def library_versions() -> dict[str, str]:
 def device() -> dict[str, str]:
     first = jax.devices()[0]
     return {"platform": first.platform, "device_kind": getattr(first, "device_kind", ""),
-            "host": platform.node(), "machine": platform.machine()}
+            "host": platform.node(), "machine": platform.machine(), "cpu": cpu_identity()}
+
+
+def cpu_identity(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The processor's vendor, family, model and widest vector unit, e.g. 'AuthenticAMD family 26
+    model 2, avx512f'. Two hosts both called "AMD EPYC" can be different generations, and XLA
+    compiles for the one it runs on: the same code and pins then train different bits."""
+    try:
+        text = cpuinfo.read_text()
+    except OSError:
+        return platform.processor() or "unknown"
+    fields = {}
+    for line in text.splitlines():
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    flags = fields.get("flags", "").split()
+    vector = next((unit for unit in ("avx512f", "avx2", "avx") if unit in flags), "no avx")
+    return f"{fields.get('vendor_id', '?')} family {fields.get('cpu family', '?')} model {fields.get('model', '?')}, {vector}"
