@@ -13,7 +13,8 @@ Commands take `shipped:<study>` (the sweep) or `shipped:<study>/<run>` (one run)
 copies the study into results/shipped/<study>/ below the working directory: a sweep folder like
 any other, metrics.csv unpacked, where evaluations and walk.json are then written. Later uses
 reuse that copy. A maintainer packs a study with
-`python -m morphbench.shipped SWEEP_DIR STUDY RUN1,RUN2 --trained-by "COMMAND" --host "MACHINE"`.
+`python -m morphbench.shipped SWEEP_DIR STUDY RUN1,RUN2 --trained-by "COMMAND" --host "MACHINE"`,
+and adds runs of the same recipe trained later (more seeds) with `--add` and the same arguments.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ def studies() -> list[str]:
 
 
 def study_record(study: str) -> dict:
-    """study.json of a shipped study: `runs`, `trained_by`, `code`, `host`, `date`, `documented`."""
+    """study.json of a shipped study: `runs`, `trained_by`, `code`, `host`, `packed`, `documented`, and
+    `added` (runs packed later, each entry with its own provenance) where there are such."""
     check_study(study)
     return json.loads((shipped_root() / study / STUDY_FILE).read_text())
 
@@ -137,13 +139,10 @@ def pack(sweep_dir: str | Path, study: str, runs: list[str], trained_by: str, ho
     import dataclasses
 
     from morphbench.sweep import spec as sweep_spec
-    from morphbench.sweep.worker import RUN_FILE, read_run
-    from morphbench.train import checkpoint
-    from morphbench.train.policy import load_run
 
     sweep_dir = Path(sweep_dir)
     spec = sweep_spec.load(sweep_dir / SWEEP_FILE)
-    records = {name: json.loads((sweep_dir / RUNS / name / "config.json").read_text()) for name in runs}
+    records = {name: _run_record(sweep_dir, name) for name in runs}
     seeds = tuple(sorted({record["seed"] for record in records.values()}))
     spec = dataclasses.replace(spec, seeds=seeds, evaluation=sweep_spec.EvaluationSpec())
     out = Path(out_root or shipped_root()) / study
@@ -151,21 +150,7 @@ def pack(sweep_dir: str | Path, study: str, runs: list[str], trained_by: str, ho
         shutil.rmtree(out)
     (out / RUNS).mkdir(parents=True)
     (out / SWEEP_FILE).write_text(sweep_spec.to_toml(spec, f"morphbench shipped study {study}: {trained_by}"))
-    documented = {}
-    for name in runs:
-        source, target = sweep_dir / RUNS / name, out / RUNS / name
-        (target / rundir.CHECKPOINTS).mkdir(parents=True)
-        for record in RUN_RECORDS:
-            shutil.copy2(source / record, target / record)
-        run = read_run(source)
-        run["evaluation"] = dataclasses.asdict(spec.evaluation)  # the shipped protocol
-        (target / RUN_FILE).write_text(json.dumps(run, indent=2))
-        shutil.copytree(source / rundir.MODEL, target / rundir.MODEL)
-        with gzip.GzipFile(target / METRICS_PACKED, "wb", mtime=0) as handle:
-            handle.write((source / rundir.METRICS).read_bytes())
-        state, *_ = load_run(source, "latest")
-        checkpoint.save_policy(rundir.checkpoint_path(target, "latest"), state)
-        documented[name] = documented_walk(json.loads((source / rundir.WALK).read_text()))
+    documented = {name: _ship_run(sweep_dir / RUNS / name, out / RUNS / name, spec.evaluation) for name in runs}
     first = records[runs[0]]
     study_json = {"study": study, "runs": runs, "trained_by": trained_by, "code": first["code"],
                   "host": {**first["device"], "described": host}, "libraries": first["libraries"],
@@ -174,15 +159,89 @@ def pack(sweep_dir: str | Path, study: str, runs: list[str], trained_by: str, ho
     return out
 
 
+def add(sweep_dir: str | Path, study: str, runs: list[str], trained_by: str, host: str,
+        out_root: str | Path | None = None) -> Path:
+    """Add runs of another finished sweep to the shipped study `study`: more seeds of its bodies,
+    trained by its recipe (the same recipe hash) at another time, commit or host. study.json keeps
+    the first packing's provenance and lists each addition under `added` with its own; sweep.toml
+    gains the added seeds."""
+    import dataclasses
+
+    from morphbench.sweep import spec as sweep_spec
+
+    sweep_dir, out = Path(sweep_dir), Path(out_root or shipped_root()) / study
+    if not (out / STUDY_FILE).is_file():
+        raise MorphbenchError(f"No shipped study {study!r} in {str(out.parent)!r} to add runs to; pack it first.")
+    study_json = json.loads((out / STUDY_FILE).read_text())
+    spec = sweep_spec.load(out / SWEEP_FILE)
+    shipped_hashes = {_run_record(out, name, walked=False)["recipe_hash"] for name in study_json["runs"]}
+    records = {name: _run_record(sweep_dir, name) for name in runs}
+    for name, record in records.items():
+        if name in study_json["runs"]:
+            raise MorphbenchError(f"The shipped study {study!r} already has a run {name!r}.")
+        if record["recipe_hash"] not in shipped_hashes:
+            raise MorphbenchError(f"{name!r} was trained by recipe {record['recipe_hash']}, the shipped study "
+                                  f"{study!r} by {', '.join(sorted(shipped_hashes))}: an addition keeps the recipe.")
+    seeds = tuple(sorted(set(spec.seeds) | {record["seed"] for record in records.values()}))
+    spec = dataclasses.replace(spec, seeds=seeds)
+    for name in runs:
+        study_json["documented"][name] = _ship_run(sweep_dir / RUNS / name, out / RUNS / name, spec.evaluation)
+    first = records[runs[0]]
+    study_json["runs"] = [*study_json["runs"], *runs]
+    study_json["added"] = [*study_json.get("added", []),
+                           {"runs": runs, "trained_by": trained_by, "code": first["code"],
+                            "host": {**first["device"], "described": host}, "libraries": first["libraries"],
+                            "packed": datetime.date.today().isoformat()}]
+    header = "; ".join([study_json["trained_by"], *(entry["trained_by"] for entry in study_json["added"])])
+    (out / SWEEP_FILE).write_text(sweep_spec.to_toml(spec, f"morphbench shipped study {study}: {header}"))
+    (out / STUDY_FILE).write_text(json.dumps(study_json, indent=2) + "\n")
+    return out
+
+
+def _run_record(sweep_dir: Path, name: str, walked: bool = True) -> dict:
+    """A run's config.json, checked before anything is copied: the run exists and, where it is to
+    be shipped, has its walking benchmark (the numbers the study documents)."""
+    run_dir = sweep_dir / RUNS / name
+    if not (run_dir / "config.json").is_file():
+        raise MorphbenchError(f"{str(run_dir)!r} is not a run of the sweep {str(sweep_dir)!r}.")
+    if walked and not (run_dir / rundir.WALK).is_file():
+        raise MorphbenchError(f"{str(run_dir)!r} has no {rundir.WALK}: run `morphbench walk` on it before shipping it.")
+    return json.loads((run_dir / "config.json").read_text())
+
+
+def _ship_run(source: Path, target: Path, evaluation) -> dict:
+    """Copy one finished run's records, model, packed metrics and a policy checkpoint of `latest`
+    into `target`; its documented walking numbers (from its walk.json)."""
+    import dataclasses
+
+    from morphbench.sweep.worker import RUN_FILE, read_run
+    from morphbench.train import checkpoint
+    from morphbench.train.policy import load_run
+
+    (target / rundir.CHECKPOINTS).mkdir(parents=True)
+    for record in RUN_RECORDS:
+        shutil.copy2(source / record, target / record)
+    run = read_run(source)
+    run["evaluation"] = dataclasses.asdict(evaluation)  # the shipped protocol
+    (target / RUN_FILE).write_text(json.dumps(run, indent=2))
+    shutil.copytree(source / rundir.MODEL, target / rundir.MODEL)
+    with gzip.GzipFile(target / METRICS_PACKED, "wb", mtime=0) as handle:
+        handle.write((source / rundir.METRICS).read_bytes())
+    state, *_ = load_run(source, "latest")
+    checkpoint.save_policy(rundir.checkpoint_path(target, "latest"), state)
+    return documented_walk(json.loads((source / rundir.WALK).read_text()))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m morphbench.shipped", description=pack.__doc__)
+    parser.add_argument("--add", action="store_true", help=add.__doc__.split(":")[0] + ".")
     parser.add_argument("sweep_dir")
     parser.add_argument("study")
     parser.add_argument("runs", help="run names, comma-separated, e.g. 0-s0,0.15-s0")
     parser.add_argument("--trained-by", required=True, help="the command that trained them")
     parser.add_argument("--host", required=True, help="the machine they trained on, in words")
     args = parser.parse_args(argv)
-    print(pack(args.sweep_dir, args.study, args.runs.split(","), args.trained_by, args.host))
+    print((add if args.add else pack)(args.sweep_dir, args.study, args.runs.split(","), args.trained_by, args.host))
     return 0
 
 

@@ -4,6 +4,7 @@ model, the task or the physics which breaks the README's policies fails CI, and 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -136,6 +137,40 @@ def test_packing_the_copy_again_gives_the_shipped_study(copy, tmp_path):
     assert {k: packed[k] for k in ("study", "runs", "trained_by", "libraries")} == \
         {k: record[k] for k in ("study", "runs", "trained_by", "libraries")}
     assert (out / "sweep.toml").read_text() == (shipped.shipped_root() / "quick" / "sweep.toml").read_text()
+
+
+def test_runs_of_the_same_recipe_are_added_with_their_own_provenance(copy, tmp_path):
+    if not all((copy / "runs" / run / rundir.WALK).is_file() for run in ("0-s0", "0.15-s0")):
+        pytest.skip("runs after the walking test")
+    record = shipped.study_record("quick")
+    out = shipped.pack(copy, "quick", ["0-s0"], record["trained_by"], "first host", out_root=tmp_path / "ship")
+    # A later training of the same recipe: plain Spot's run, as seed 7 of another sweep folder.
+    later = tmp_path / "later"
+    (later / "runs").mkdir(parents=True)
+    shutil.copytree(copy / "runs" / "0-s0", later / "runs" / "0-s7")
+    config = json.loads((later / "runs" / "0-s7" / "config.json").read_text())
+    (later / "runs" / "0-s7" / "config.json").write_text(json.dumps({**config, "seed": 7}))
+    shipped.add(later, "quick", ["0-s7"], "morphbench sweep --seeds 7", "second host", out_root=tmp_path / "ship")
+    added = json.loads((out / shipped.STUDY_FILE).read_text())
+    assert added["runs"] == ["0-s0", "0-s7"] and added["trained_by"] == record["trained_by"]
+    assert [(a["runs"], a["trained_by"], a["host"]["described"]) for a in added["added"]] == \
+        [(["0-s7"], "morphbench sweep --seeds 7", "second host")]
+    assert added["documented"]["0-s7"] == added["documented"]["0-s0"]  # the same policy, walked once
+    assert "seeds = [0, 7]" in (out / "sweep.toml").read_text()
+    with np.load(rundir.checkpoint_path(out / "runs" / "0-s7", "latest")) as a, \
+            np.load(rundir.checkpoint_path(copy / "runs" / "0-s0", "latest")) as b:
+        assert all(np.array_equal(a[k], b[k]) for k in b.files)
+    # Another recipe, a name already shipped, a run without its walk: refused before anything is copied.
+    (later / "runs" / "0-s7" / "config.json").write_text(json.dumps({**config, "seed": 8, "recipe_hash": "0" * 16}))
+    shutil.move(later / "runs" / "0-s7", later / "runs" / "0-s8")
+    for runs, message in ((["0-s8"], "trained by recipe 0000000000000000"), (["0-s0"], "already has a run '0-s0'")):
+        with pytest.raises(MorphbenchError, match=message):
+            shipped.add(later if runs == ["0-s8"] else copy, "quick", runs, "x", "y", out_root=tmp_path / "ship")
+    (later / "runs" / "0-s8" / "config.json").write_text(json.dumps({**config, "seed": 8}))
+    (later / "runs" / "0-s8" / rundir.WALK).unlink()
+    with pytest.raises(MorphbenchError, match="has no walk.json"):
+        shipped.add(later, "quick", ["0-s8"], "x", "y", out_root=tmp_path / "ship")
+    assert json.loads((out / shipped.STUDY_FILE).read_text()) == added
 
 
 def test_commands_take_a_shipped_name(tmp_path):
