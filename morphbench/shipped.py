@@ -25,6 +25,7 @@ import gzip
 import importlib.resources
 import json
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -241,7 +242,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--trained-by", required=True, help="the command that trained them")
     parser.add_argument("--host", required=True, help="the machine they trained on, in words")
     args = parser.parse_args(argv)
-    print((add if args.add else pack)(args.sweep_dir, args.study, args.runs.split(","), args.trained_by, args.host))
+    try:
+        print((add if args.add else pack)(args.sweep_dir, args.study, args.runs.split(","), args.trained_by, args.host))
+    except MorphbenchError as error:  # a bad folder or run: one sentence, nothing copied
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     return 0
 
 
