@@ -15,7 +15,7 @@ from typing import Callable
 import numpy as np
 
 from morphbench import rundir
-from morphbench.errors import MorphbenchError
+from morphbench.errors import EXIT_BAD_INPUT, MorphbenchError
 from morphbench.evaluate.settings import Protocol
 
 
@@ -84,4 +84,4 @@ def run(main: Callable[[], None]) -> None:
         main()
     except MorphbenchError as error:
         print(f"error: {error}", file=sys.stderr)
-        sys.exit(2)
+        sys.exit(EXIT_BAD_INPUT)

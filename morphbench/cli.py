@@ -15,7 +15,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from morphbench.errors import MorphbenchError
+from morphbench.errors import EXIT_BAD_INPUT, MorphbenchError
 from morphbench.evaluate.settings import (
     MAX_VIDEO_S,
     MAX_WALK_ROBOTS,
@@ -29,7 +29,6 @@ from morphbench.morphology import AXES, MAX_STROKE_M, PLAIN_SPOT, Morphology
 from morphbench.terrain.generators import ALL_KINDS
 from morphbench.train.config import PRESETS  # light: dataclasses only, no JAX
 
-EXIT_BAD_INPUT = 2
 EXIT_RUNS_FAILED = 1
 EXIT_INTERRUPTED = 130
 

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench import rundir
-from morphbench.errors import MorphbenchError
+from morphbench.errors import EXIT_BAD_INPUT, MorphbenchError
 
 PREFIX = "shipped:"
 WORK_ROOT = Path("results") / "shipped"
@@ -246,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
         print((add if args.add else pack)(args.sweep_dir, args.study, args.runs.split(","), args.trained_by, args.host))
     except MorphbenchError as error:  # a bad folder or run: one sentence, nothing copied
         print(f"error: {error}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     return 0
 
 

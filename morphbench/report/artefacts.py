@@ -13,7 +13,7 @@ from typing import Callable
 
 import pandas as pd
 
-from morphbench.errors import MorphbenchError
+from morphbench.errors import EXIT_BAD_INPUT, MorphbenchError
 from morphbench.files import write_atomically, write_text_atomically
 from morphbench.results import SweepResults, check_recipes, load_sweep
 
@@ -232,12 +232,12 @@ def artefact_script(name: str, argv: list[str]) -> int:
     if len(positional) != 1 or set(options) - {"--allow-mixed-recipes"}:
         sys.stderr.write(f"usage: python paper_figures/{name}.py SWEEP_DIR [--allow-mixed-recipes]\n"
                          f"  {ARTEFACTS[name].title}, written into SWEEP_DIR/{REPORT_DIR}/\n")
-        return 2
+        return EXIT_BAD_INPUT
     try:
         paths = write_artefact(name, positional[0], allow_mixed_recipes="--allow-mixed-recipes" in options)
     except MorphbenchError as error:
         sys.stderr.write(f"{name}: error: {error}\n")
-        return 2
+        return EXIT_BAD_INPUT
     for path in paths:
         print(f"wrote {path}")
     return 0

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Callable
 
 from morphbench import rundir
-from morphbench.errors import MorphbenchError
+from morphbench.errors import EXIT_BAD_INPUT, MorphbenchError
 from morphbench.files import open_no_follow, write_text_atomically
 
 RUN_FILE, DONE, FAILED, LOG = "run.json", "DONE", "FAILED", "log.txt"
@@ -195,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
         sys.stderr.write("usage: python -m morphbench.sweep.worker RUN_DIR\n")
-        return 2
+        return EXIT_BAD_INPUT
     try:
         record = execute(argv[0])
     except MorphbenchError as error:  # the run is locked by another process: nothing to record
