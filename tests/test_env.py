@@ -152,6 +152,27 @@ def test_curriculum_promotes_far_walkers_and_demotes_short_ones(curriculum_env):
     np.testing.assert_allclose(promoted.pipeline_state.qpos[:, :2], spawn[rows2, cols, :2], atol=0.31)
 
 
+def test_a_flat_level_zero_takes_the_robots_demoted_from_level_one():
+    runner = Runner(morphbench.make_env(0.0, "curriculum", "mujoco", seed=3, **{
+        "curriculum.flat_level_zero": True, "curriculum.kinds": ["stairs_down"]}))
+    state = runner.start(CURRICULUM_ROBOTS, seed=5)
+    rows = np.asarray(state.info["terrain_row"])
+    assert rows.min() >= 1 and rows.max() <= 5  # new robots still start on levels 1..5
+    stepped = runner.step(state, jnp.zeros((CURRICULUM_ROBOTS, runner.env.action_size)))
+    np.testing.assert_array_equal(stepped.metrics["terrain_level"], rows)  # row r is level r
+    at_level_one = state.replace(info={**state.info, "terrain_row": jnp.ones_like(state.info["terrain_row"])})
+    fallen = _end_episode(runner, at_level_one, walked_m=1.0, commanded_m=1.0, fell=True)
+    np.testing.assert_array_equal(fallen.info["terrain_row"], 0)
+    spawn = runner.env.terrain.spawn_origins_m
+    np.testing.assert_allclose(fallen.pipeline_state.qpos[:, :2], np.broadcast_to(spawn[0, 0, :2], (CURRICULUM_ROBOTS, 2)),
+                               atol=0.31)
+    # From flat ground a robot climbs back to level 1 by crossing 4 m, and is demoted no lower.
+    promoted = _end_episode(runner, fallen, walked_m=5.0, commanded_m=4.0)
+    np.testing.assert_array_equal(promoted.info["terrain_row"], 1)
+    kept = _end_episode(runner, fallen, walked_m=0.5, commanded_m=20.0)
+    np.testing.assert_array_equal(kept.info["terrain_row"], 0)
+
+
 def test_the_commanded_path_is_a_perfect_trackers(flat_mujoco):
     runner, steps = flat_mujoco[0.0], 40
     env = runner.env

@@ -272,6 +272,20 @@ def test_a_curriculum_of_one_kind_has_one_column_of_its_twelve_levels():
         assert tile.max() - tile.min() == pytest.approx(np.tan(slope) * 3.0, rel=0.03)
 
 
+def test_a_flat_level_zero_lies_below_level_one_and_leaves_the_levels_above_as_they_were():
+    plain = training_map(seed=0, kinds=("stairs_up",))
+    floored = training_map(seed=0, kinds=("stairs_up",), flat_level_zero=True)
+    assert floored.shape == (13, 1) and floored.levels == tuple(range(0, 13))
+    cells, border = floored.geometry.cells, 100
+    def tile(terrain, row):
+        return terrain.heightfield.heights_m[border + cells * row: border + cells * (row + 1) + 1,
+                                             border: border + cells + 1]
+    assert np.ptp(tile(floored, 0)) == 0.0  # flat ground
+    assert np.ptp(tile(floored, 1)) == pytest.approx(np.ptp(tile(plain, 0)))  # 5 cm stairs
+    # The stairs are built the same on either map, level for level, one tile row higher.
+    np.testing.assert_allclose(tile(floored, 12) - tile(floored, 12).min(), tile(plain, 11) - tile(plain, 11).min())
+
+
 def test_evaluation_map_is_a_five_by_five_tiling_with_the_centre_at_the_origin():
     terrain = evaluation_map("random_obstacles", seed=1)
     assert terrain.shape == (5, 5)

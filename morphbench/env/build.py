@@ -27,7 +27,8 @@ def make_terrain(terrain: str, config: TaskConfig) -> tuple[TerrainMap, bool]:
     difficulty ladder."""
     tread_m = config.curriculum.stairs_tread_m
     if terrain == "curriculum":
-        return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds, stairs_tread_m=tread_m), True
+        return training_map(seed=config.terrain_seed, kinds=config.curriculum.kinds, stairs_tread_m=tread_m,
+                            flat_level_zero=config.curriculum.flat_level_zero), True
     if terrain.startswith("eval:"):
         kind, _, level = terrain.removeprefix("eval:").partition(":")
         if level:

@@ -99,6 +99,11 @@ class CurriculumConfig:
     """Tread of the training stairs [m]: None, the paper's (0.05 → 0.3 m with the level, so that on
     the 0.1 m grid levels 1–5 are 14–39° ladders of 0.1 m treads); a number, that tread at every
     level, as legged_gym holds 0.31 m. The ladder's stairs follow the run's (docs/terrain.md)."""
+    flat_level_zero: bool = False
+    """A row of flat tiles below level 1 in every column: a robot demoted from level 1 walks on
+    flat ground until it crosses 4 m there, as legged_gym's lowest level is nearly flat for every
+    family. Without it the stairs' level 1 (5 cm steps on 5 cm treads) is the floor, and a policy
+    that fails there practises no flat walking after the warm-up (docs/learning.md)."""
 
 
 @dataclasses.dataclass(frozen=True)

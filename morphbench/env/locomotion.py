@@ -124,8 +124,12 @@ class LocomotionEnv(Env):
     def reset(self, rng: jax.Array) -> State:
         rng, row_key, col_key, start_key = jax.random.split(rng, 4)
         rows, cols = self.terrain.shape
-        first_rows = min(self.config.curriculum.initial_max_level, rows) if self.curriculum else rows
-        row = jax.random.randint(row_key, (), 0, first_rows)
+        if self.curriculum:  # levels 1..initial_max_level, whether or not a flat level 0 lies below
+            below = int(self.terrain.levels[0] == 0)
+            low, high = below, min(below + self.config.curriculum.initial_max_level, rows)
+        else:
+            low, high = 0, rows
+        row = jax.random.randint(row_key, (), low, high)
         col = jax.random.randint(col_key, (), 0, cols)
         if self.config.spawn_at_centre:
             row, col = jnp.asarray(rows // 2), jnp.asarray(cols // 2)

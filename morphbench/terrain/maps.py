@@ -18,6 +18,7 @@ from morphbench.terrain.generators import (
     ALL_KINDS,
     MAX_LEVEL,
     TRAINING_KINDS,
+    Flat,
     TerrainParams,
     TileGeometry,
     eval_params,
@@ -89,7 +90,7 @@ class TerrainMap:
     kinds: tuple[str, ...]
     """Terrain kind of each tile column."""
     levels: tuple[int | None, ...]
-    """Difficulty level of each tile row (None: evaluation parameters)."""
+    """Difficulty level of each tile row (None: evaluation parameters; 0: flat ground below level 1)."""
     spawn_origins_m: np.ndarray
     """[rows, columns, 3] world position of each tile's platform centre (z = ground height)."""
     geometry: TileGeometry
@@ -149,11 +150,14 @@ def training_map(
     geometry: TileGeometry = TileGeometry(),
     border_m: float = 10.0,
     stairs_tread_m: float | None = None,
+    flat_level_zero: bool = False,
 ) -> TerrainMap:
     """The curriculum map: tile (row l-1, column k) is kind k at level l (stairs_tread_m:
-    `generators.level_params`)."""
-    rows = tuple(range(1, levels + 1))
-    params = [[level_params(kind, level, stairs_tread_m) for kind in kinds] for level in rows]
+    `generators.level_params`). flat_level_zero: one more row below level 1, flat in every column,
+    so that tile (row l, column k) is kind k at level l and row 0 is flat ground at level 0."""
+    rows = tuple(range(0 if flat_level_zero else 1, levels + 1))
+    params = [[Flat() if level == 0 else level_params(kind, level, stairs_tread_m) for kind in kinds]
+              for level in rows]
     return _map(params, tuple(kinds), rows, seed, geometry, border_m)
 
 

@@ -302,6 +302,7 @@ LATER_SETTINGS: dict[tuple[str, ...], Any] = {
     ("task", "rewards", "feet_clearance"): 0.0,
     ("task", "feet_swing_height_target_m"): 0.1,
     ("task", "curriculum", "stairs_tread_m"): None,
+    ("task", "curriculum", "flat_level_zero"): False,
 }
 """Settings added after runs were shipped, with the value those runs trained with: a recipe
 leaves them out while they hold it, so every earlier run keeps its recipe hash."""
