@@ -33,7 +33,7 @@ PANELS = (
 )
 
 
-LEVEL_PANEL = ("terrain_level", "mean curriculum level (1–12)")
+LEVEL_PANEL = ("terrain_level", "mean curriculum level")
 
 
 def plot(runs: dict[str, Path], out: Path, smooth: int = 10) -> None:
@@ -44,7 +44,7 @@ def plot(runs: dict[str, Path], out: Path, smooth: int = 10) -> None:
     rows = [list(PANELS + (LEVEL_PANEL,) * on_curriculum)]  # flat runs have no level to show
     families = sorted({c for m in every.values() for c in m.columns if c.startswith(FAMILY_LEVEL)})
     if families:
-        rows.append([(c, f"{c[len(FAMILY_LEVEL):]} level (1–12)") for c in families])
+        rows.append([(c, f"{c[len(FAMILY_LEVEL):]} level") for c in families])
     columns = max(len(r) for r in rows)
     figure, axes = plt.subplots(len(rows), columns, figsize=(4.2 * columns, 3.4 * len(rows)),
                                 constrained_layout=True, squeeze=False)

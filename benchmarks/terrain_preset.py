@@ -34,7 +34,7 @@ WALKED_TERRAINS = ("smooth_slope", "rough_slope", "wavy", "random_obstacles", "f
 """At most 1 of 5 runs fallen and at least 60% of the commanded speed, for both bodies."""
 STAIRS = ("stairs_up", "stairs_down")
 """The prismatic body at most 2 of 5 fallen; plain Spot reported as it is."""
-PANELS = (("terrain_level", "mean curriculum level (1–12)"), ("tracking_lin_vel", "linear tracking (0–1)"),
+PANELS = (("terrain_level", "mean curriculum level"), ("tracking_lin_vel", "linear tracking (0–1)"),
           ("tracking_ang_vel", "yaw tracking (0–1)"), ("episode_length", "episode length [control steps]"))
 
 
