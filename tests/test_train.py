@@ -521,3 +521,19 @@ def test_the_cpu_identity_names_family_model_and_vector_unit(tmp_path):
     cpuinfo.write_text(processor.format(family=25, model=1, flags="avx avx2"))
     assert cpu_identity(cpuinfo) == "AuthenticAMD family 25 model 1, avx2"
     assert cpu_identity(tmp_path / "absent") != ""
+
+
+def test_a_warm_up_may_train_fewer_robots_than_the_map(tmp_path):
+    # The warm-up is the quick recipe; the map may take more robots per iteration (warmup.num_envs).
+    run_dir = tmp_path / "stages"
+    assert main(["train", "--stroke", "0", "--preset", "smoke", "--out", str(run_dir), "--backend", "mujoco",
+                 "--set", "warmup.iterations=2", "--set", "iterations=4", "--set", "warmup.num_envs=16"]) == 0
+    rows = _rows(run_dir)
+    assert [int(r["env_steps"]) for r in rows] == [128, 256, 512, 768]  # 16 robots × 8 steps, then 32 × 8
+    record = json.loads((run_dir / "config.json").read_text())
+    assert record["num_timesteps"] == 768 and record["train"]["warmup"]["num_envs"] == 16
+    smoke = resolve_config("smoke", {"warmup.iterations": 2})
+    assert recipe_hash(resolve_config("smoke", {"warmup.iterations": 2, "warmup.num_envs": 0})) == recipe_hash(smoke)
+    assert recipe_hash(resolve_config("smoke", {"warmup.iterations": 2, "warmup.num_envs": 16})) != recipe_hash(smoke)
+    with pytest.raises(MorphbenchError, match="warmup.num_envs must be a multiple of ppo.num_minibatches"):
+        resolve_config("smoke", {"warmup.iterations": 2, "warmup.num_envs": 15})

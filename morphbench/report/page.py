@@ -20,9 +20,17 @@ def _budget(results: SweepResults) -> str:
 
     config = results.spec.train_config()
     paper = PRESETS["paper"]
-    text = (f"preset <b>{html.escape(config.preset)}</b>: {config.iterations:,} iterations × "
-            f"{config.ppo.env_steps_per_iteration:,} env steps = <b>{config.num_timesteps / 1e6:.1f} M env steps "
-            f"per run</b>, {config.ppo.num_envs:,} robots, terrain {html.escape(config.terrain)}")
+    warmup, warmup_ppo = config.warmup.iterations, config.stage_ppo(warming_up=True)
+    if warmup and warmup_ppo.num_envs != config.ppo.num_envs:  # the stages' robots differ
+        product = (f"{warmup:,} iterations × {warmup_ppo.env_steps_per_iteration:,} env steps on "
+                   f"{html.escape(config.warmup.terrain)}, then {config.iterations - warmup:,} × "
+                   f"{config.ppo.env_steps_per_iteration:,}")
+        robots = f"{warmup_ppo.num_envs:,}, then {config.ppo.num_envs:,} robots"
+    else:
+        product = f"{config.iterations:,} iterations × {config.ppo.env_steps_per_iteration:,} env steps"
+        robots = f"{config.ppo.num_envs:,} robots"
+    text = (f"preset <b>{html.escape(config.preset)}</b>: {product} = <b>{config.num_timesteps / 1e6:.1f} M env "
+            f"steps per run</b>, {robots}, terrain {html.escape(config.terrain)}")
     if config.num_timesteps < paper.num_timesteps or config.terrain != paper.terrain:
         text = (f'<div class="warn">This is <b>not</b> the paper\'s training budget. {text}; the paper\'s recipe is '
                 f"{paper.iterations:,} iterations × {paper.ppo.env_steps_per_iteration:,} = "

@@ -89,6 +89,9 @@ class WarmupStage:
     """At the switch, both networks' first-layer weights from the height scan are set to zero
     and the scan's observation spread to this [m of ground]: a plane taught those weights nothing,
     and its statistics would read a 10 cm step as many standard deviations."""
+    num_envs: int = 0
+    """Robots during the warm-up (0: the run's `ppo.num_envs`), so that the map can take more robots
+    per iteration than the quick recipe the warm-up is."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,9 +109,17 @@ class TrainConfig:
     """Iterations between checkpoints: a killed run loses at most this much work."""
     warmup: WarmupStage = WarmupStage()
 
+    def stage_ppo(self, warming_up: bool) -> PPOConfig:
+        """The PPO settings of one stage: the warm-up may run fewer robots than the run's own stage."""
+        if warming_up and self.warmup.num_envs:
+            return dataclasses.replace(self.ppo, num_envs=self.warmup.num_envs)
+        return self.ppo
+
     @property
     def num_timesteps(self) -> int:
-        return self.iterations * self.ppo.env_steps_per_iteration
+        warmup = self.warmup.iterations
+        return (warmup * self.stage_ppo(True).env_steps_per_iteration
+                + (self.iterations - warmup) * self.ppo.env_steps_per_iteration)
 
 
 LEARNING_RATE_SCHEDULES = ("adaptive_kl", "constant")
@@ -254,6 +265,9 @@ def check_train_config(config: TrainConfig) -> TrainConfig:
     if warmup.iterations:
         warmup_task, run_task = check_task(warmup_task_config(config)), task_config(config)
         validate.number(warmup.scan_spread_m, "setting warmup.scan_spread_m", 0.0, 10.0, low_open=True)
+        validate.count(warmup.num_envs, "setting warmup.num_envs", 0, 1_000_000)
+        if warmup.num_envs % ppo.num_minibatches:
+            raise MorphbenchError("warmup.num_envs must be a multiple of ppo.num_minibatches.")
         for name in POLICY_INTERFACE:
             stage, run = getattr(warmup_task, name), getattr(run_task, name)
             if stage != run:
@@ -303,6 +317,7 @@ LATER_SETTINGS: dict[tuple[str, ...], Any] = {
     ("task", "feet_swing_height_target_m"): 0.1,
     ("task", "curriculum", "stairs_tread_m"): None,
     ("task", "curriculum", "flat_level_zero"): False,
+    ("warmup", "num_envs"): 0,
 }
 """Settings added after runs were shipped, with the value those runs trained with: a recipe
 leaves them out while they hold it, so every earlier run keeps its recipe hash."""

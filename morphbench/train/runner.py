@@ -201,7 +201,7 @@ def train(
     def stage_env(warming_up: bool):
         terrain, overrides = ((config.warmup.terrain, config.warmup.task_overrides) if warming_up
                               else (config.terrain, config.task_overrides))
-        return make_env(morphology, terrain, backend, seed, robots=config.ppo.num_envs,
+        return make_env(morphology, terrain, backend, seed, robots=config.stage_ppo(warming_up).num_envs,
                         privileged_critic=config.ppo.privileged_critic, **dict(overrides))
 
     env = stage_env(warming_up=warmup_end > 0)
@@ -214,7 +214,7 @@ def train(
         if (previous["recipe_hash"], Morphology.from_record(previous), previous["seed"]) != (
                 record["recipe_hash"], morphology, seed) or previous.get("init_from") != record.get("init_from"):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body, seed or starting point.")
-    learner = Learner(wrap_for_training(env), config.ppo)
+    learner = Learner(wrap_for_training(env), config.stage_ppo(warming_up=warmup_end > 0))
     state = learner.init(seed)
     resuming = resume and (checkpoints / LATEST).exists()
     if resuming:
@@ -244,9 +244,13 @@ def train(
             start = record["init_from"]
             print_fn(f"starting from {start['run']} ({start['checkpoint']} checkpoint, "
                      f"{start['env_steps']:,} env steps of recipe {start['recipe_hash']})")
+        warmup_steps = config.stage_ppo(warming_up=True).env_steps_per_iteration
+        stages = (f", the first {warmup_end} on {config.warmup.terrain}" if warmup_end else "")
+        if warmup_end and warmup_steps != config.ppo.env_steps_per_iteration:
+            stages += f" with {warmup_steps:,} env steps each"
         print_fn(f"training {morphology.describe()}, preset {config.preset}, recipe {record['recipe_hash']}, "
                  f"backend {env.backend}: {config.iterations} iterations × {config.ppo.env_steps_per_iteration:,} "
-                 f"env steps" + (f", the first {warmup_end} on {config.warmup.terrain}" if warmup_end else ""))
+                 f"env steps{stages} ({config.num_timesteps:,} in all)")
         print_fn(json.dumps(record["train"], default=str))
 
         def enter_terrain(state):
@@ -273,12 +277,14 @@ def train(
                 learner, state = enter_terrain(state)
                 env_state = learner.reset_envs(jax.random.fold_in(state.key, warmup_end))
             tick = time.perf_counter()
+            steps_before = int(state.env_steps)
             state, env_state, summary = learner.iteration(state, env_state)
             summary = {k: float(v) for k, v in jax.device_get(summary).items()}
             elapsed = time.perf_counter() - tick
             log.wall_s += elapsed
-            session_steps += config.ppo.env_steps_per_iteration
-            rate = config.ppo.env_steps_per_iteration / elapsed
+            iteration_steps = int(state.env_steps) - steps_before  # the warm-up's robots may be fewer
+            session_steps += iteration_steps
+            rate = iteration_steps / elapsed
             if summary["episodes_ended"] == 0:
                 summary["episode_reward"] = summary["episode_length"] = float("nan")
             row = {"iteration": iteration, "env_steps": int(state.env_steps), "wall_s": round(log.wall_s, 3),
@@ -290,7 +296,7 @@ def train(
                 log.best_reward = row["episode_reward"]
                 checkpoint.save(checkpoints / BEST, state)
             mean_rate = session_steps / (time.perf_counter() - session_start)
-            eta = (config.iterations - iteration) * config.ppo.env_steps_per_iteration / mean_rate
+            eta = (config.num_timesteps - int(state.env_steps)) / mean_rate
             # No episode ended in this iteration: there is no episode reward to show (NaN in metrics.csv).
             reward = f"{row['episode_reward']:8.3f}" if np.isfinite(row["episode_reward"]) else f"{'—':>8}"
             print_fn(f"iter {iteration:>5}/{config.iterations}  steps {row['env_steps'] / 1e6:7.2f}M  "
