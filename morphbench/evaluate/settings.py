@@ -29,7 +29,7 @@ class Protocol:
     """How the deterministic policy acts (`rundir.POLICY_ACTIONS`, `morphbench.train.policy`): 'mean', the
     expected action of the tanh-normal it trained with, or 'mode', tanh of the mean before the
     squash (Brax's inference), which acts beyond anything the policy did on average in training
-    (docs/learning.md, "The deterministic policy")."""
+    (docs/learning.md, "How it is judged")."""
     levels: str = "auto"
     """The difficulty ladder a sweep runs after the protocol (`morphbench.evaluate.ladder`):
     'auto' (its default levels for runs trained on the curriculum map, none otherwise), 'none', or
