@@ -277,12 +277,11 @@ def train(
                 learner, state = enter_terrain(state)
                 env_state = learner.reset_envs(jax.random.fold_in(state.key, warmup_end))
             tick = time.perf_counter()
-            steps_before = int(state.env_steps)
             state, env_state, summary = learner.iteration(state, env_state)
             summary = {k: float(v) for k, v in jax.device_get(summary).items()}
             elapsed = time.perf_counter() - tick
             log.wall_s += elapsed
-            iteration_steps = int(state.env_steps) - steps_before  # the warm-up's robots may be fewer
+            iteration_steps = learner.config.env_steps_per_iteration  # the warm-up's robots may be fewer
             session_steps += iteration_steps
             rate = iteration_steps / elapsed
             if summary["episodes_ended"] == 0:
