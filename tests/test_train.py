@@ -537,3 +537,47 @@ def test_a_warm_up_may_train_fewer_robots_than_the_map(tmp_path):
     assert recipe_hash(resolve_config("smoke", {"warmup.iterations": 2, "warmup.num_envs": 16})) != recipe_hash(smoke)
     with pytest.raises(MorphbenchError, match="warmup.num_envs must be a multiple of ppo.num_minibatches"):
         resolve_config("smoke", {"warmup.iterations": 2, "warmup.num_envs": 15})
+
+
+def test_a_resumed_run_puts_its_robots_back_on_the_curriculum_levels_they_had_reached(tmp_path, monkeypatch):
+    # Fresh episodes would draw levels 1..initial_max_level again and throw the curriculum's
+    # progress away; the checkpoint's tiles.npz keeps each robot's tile.
+    from morphbench.train import runner
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_iteration_5(line: str):
+        if line.startswith("iter     5/"):
+            raise Stop
+
+    config = resolve_config("smoke", {"terrain": "curriculum"})
+    run_dir = tmp_path / "map"
+    with pytest.raises(Stop):
+        runner.train(0.0, config, run_dir, backend="mujoco", print_fn=stop_at_iteration_5)
+    saved = dict(np.load(run_dir / "checkpoints" / runner.TILES))
+    assert int(saved[".iteration"]) == int(load_training_state(run_dir, "latest")[0].iteration) == 4
+    rows = saved[".terrain_row"]
+    assert rows.shape == (32,) and rows.min() >= 0 and len(set(rows.tolist())) > 1
+
+    given = []
+    reset_envs = Learner.reset_envs
+
+    def spy(self, key, tiles=None):
+        env_state = reset_envs(self, key, tiles)
+        given.append(np.asarray(env_state[0].info["terrain_row"]))
+        return env_state
+
+    monkeypatch.setattr(Learner, "reset_envs", spy)
+    lines = []
+    runner.train(0.0, config, run_dir, backend="mujoco", resume=True, print_fn=lines.append)
+    assert "resuming from iteration 4 (1,024 env steps)" in lines
+    np.testing.assert_array_equal(given[-1], rows)  # every robot starts on its saved tile
+    assert not any("no robot tiles" in line for line in lines)
+
+    # Without the file (a checkpoint from before tiles were saved) the robots start on fresh levels, and it says so.
+    (run_dir / "checkpoints" / runner.TILES).unlink()
+    lines.clear()
+    runner.train(0.0, config, run_dir, backend="mujoco", resume=True, print_fn=lines.append)
+    assert any(line.startswith("no robot tiles saved") for line in lines)
+    assert given[-1].max() < 5  # rows 0..4 hold levels 1..5, the first levels' draw

@@ -54,6 +54,10 @@ def restart_done(env: LocomotionEnv, state: State, keys: jax.Array) -> State:
 class TrainingEnv(VmapWrapper):
     """Brax's VmapWrapper for the locomotion task, with the restart of `restart_done`."""
 
+    def reset_on_tiles(self, rng: jax.Array, rows: jax.Array, cols: jax.Array) -> State:
+        """`LocomotionEnv.reset_on_tile` for a batch: keys, rows and columns [robots]."""
+        return jax.vmap(self.env.reset_on_tile)(rng, rows, cols)
+
     def step(self, state: State, action: jax.Array) -> State:
         if not self.env.config.auto_reset:
             return super().step(state, action)

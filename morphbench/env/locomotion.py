@@ -135,6 +135,12 @@ class LocomotionEnv(Env):
             row, col = jnp.asarray(rows // 2), jnp.asarray(cols // 2)
         return self._start_episode(start_key, row, col, self._zero_metrics())
 
+    def reset_on_tile(self, rng: jax.Array, row: jax.Array, col: jax.Array) -> State:
+        """A fresh episode on a given tile: a resumed training puts each robot back on the
+        curriculum level it had reached, where `reset` would draw levels 1..initial_max_level."""
+        return self._start_episode(rng, jnp.asarray(row, jnp.int32), jnp.asarray(col, jnp.int32),
+                                   self._zero_metrics())
+
     def step(self, state: State, action: jax.Array) -> State:
         next_state, restart_key = self.advance(state, action)
         if not self.config.auto_reset:

@@ -44,6 +44,15 @@ class TrainingState(NamedTuple):
     key: jax.Array
 
 
+class RobotTiles(NamedTuple):
+    """Each robot's tile on the map at an iteration: a resumed run starts its robots' fresh
+    episodes there, so the curriculum keeps the levels it had reached."""
+
+    iteration: jax.Array
+    terrain_row: jax.Array
+    terrain_col: jax.Array
+
+
 def make_network(observation_size: int, action_size: int, config: PPOConfig,
                  policy_observation_size: int | None = None) -> ppo_networks.PPONetworks:
     """The value network reads the whole observation; the policy its first policy_observation_size
@@ -190,8 +199,22 @@ class Learner:
         )
         self._loss_and_grad = gradients.loss_and_pgrad(loss, pmap_axis_name=None, has_aux=True)
         self.iteration = jax.jit(self._iteration)
-        reset = jax.jit(env.reset)
-        self.reset_envs = lambda key: (reset(jax.random.split(key, config.num_envs)), jnp.zeros(config.num_envs))
+        self._reset = jax.jit(env.reset)
+        self._reset_on_tiles = jax.jit(env.reset_on_tiles)
+
+    def reset_envs(self, key: jax.Array, tiles: RobotTiles | None = None):
+        """Fresh episodes for every env, and their returns so far (zero). `tiles`: each robot's
+        curriculum tile, as a resumed run saved them; without, `reset` draws them."""
+        keys = jax.random.split(key, self.config.num_envs)
+        env_state = (self._reset(keys) if tiles is None
+                     else self._reset_on_tiles(keys, tiles.terrain_row, tiles.terrain_col))
+        return env_state, jnp.zeros(self.config.num_envs)
+
+    def robot_tiles(self, env_state, iteration: int) -> RobotTiles:
+        """Where each robot stands on the map (its curriculum level is the row), to save beside a
+        checkpoint."""
+        return RobotTiles(jnp.asarray(iteration, jnp.int32), env_state[0].info["terrain_row"],
+                          env_state[0].info["terrain_col"])
 
     def init(self, seed: int) -> TrainingState:
         if not self.config.scan_weights_start_at_zero:

@@ -24,9 +24,11 @@ from morphbench.model import write_model
 from morphbench.morphology import Morphology
 from morphbench.train import checkpoint, provenance
 from morphbench.train.config import TrainConfig, recipe, recipe_hash
-from morphbench.train.ppo import Learner, open_scan
+from morphbench.train.ppo import Learner, RobotTiles, open_scan
 
 LATEST, BEST = "latest.npz", "best.npz"
+TILES = "tiles.npz"
+"""Beside latest.npz: each robot's tile (`RobotTiles`) at the same iteration."""
 FIRST_COLUMNS = ("iteration", "env_steps", "wall_s", "episode_reward", "episode_length", "tracking_lin_vel",
                  "tracking_ang_vel", "terrain_level", "env_steps_per_s")
 
@@ -167,6 +169,22 @@ class MetricsLog:
         self.tensorboard.flush()
 
 
+def _saved_tiles(path: Path, learner: Learner, iteration: int, print_fn: Callable[[str], None]):
+    """The robots' tiles saved with the checkpoint a run resumes from, or None (with a line saying
+    so) where there are none of that iteration and robot count: a killed save, or a checkpoint
+    written before tiles were saved. Then the robots start afresh on levels 1..initial_max_level."""
+    robots = learner.config.num_envs
+    template = RobotTiles(np.int32(0), np.zeros(robots, np.int32), np.zeros(robots, np.int32))
+    try:
+        tiles = checkpoint.load(path, template)
+    except MorphbenchError:
+        tiles = None
+    if tiles is None or int(tiles.iteration) != iteration:
+        print_fn("no robot tiles saved with this checkpoint: the robots start again on the first curriculum levels")
+        return None
+    return tiles
+
+
 def _format_duration(seconds: float) -> str:
     if not math.isfinite(seconds):
         return "?"
@@ -232,7 +250,7 @@ def train(
     # One writer per run: a second training, a sweep's worker or an evaluation of this run is refused.
     lock = rundir.hold(run_dir) if hold_lock else contextlib.nullcontext()
     with lock:
-        remove_stale_temporaries(checkpoints, [LATEST, BEST])  # what a killed save left; the lock is ours
+        remove_stale_temporaries(checkpoints, [LATEST, BEST, TILES])  # what a killed save left; the lock is ours
         write_model(morphology, run_dir / rundir.MODEL)
         write_text_atomically(config_path, json.dumps(record, indent=2, default=str))
         log.start()
@@ -270,7 +288,10 @@ def train(
                 learner = Learner(wrap_for_training(stage_env(warming_up=False)), config.ppo)
 
         env_key = jax.random.fold_in(state.key, start_iteration)
-        env_state = learner.reset_envs(env_key)
+        tiles = None
+        if resuming and learner.env.env.curriculum and not (warmup_end and start_iteration == warmup_end):
+            tiles = _saved_tiles(checkpoints / TILES, learner, start_iteration, print_fn)
+        env_state = learner.reset_envs(env_key, tiles)
         session_start, session_steps = time.perf_counter(), 0
         for iteration in range(start_iteration + 1, config.iterations + 1):
             if warmup_end and iteration == warmup_end + 1 and start_iteration < warmup_end:
@@ -291,6 +312,7 @@ def train(
             log.append(row)
             if iteration % config.checkpoint_every == 0 or iteration in (config.iterations, warmup_end):
                 checkpoint.save(checkpoints / LATEST, state)
+                checkpoint.save(checkpoints / TILES, learner.robot_tiles(env_state, iteration))
             if iteration > warmup_end and np.isfinite(row["episode_reward"]) and row["episode_reward"] > log.best_reward:
                 log.best_reward = row["episode_reward"]
                 checkpoint.save(checkpoints / BEST, state)
