@@ -54,7 +54,7 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     assert all(float(r["env_steps_per_s"]) > 0 for r in rows)
     events = list((smoke_run / "tensorboard").glob("events.out.tfevents.*"))
     assert events and events[0].stat().st_size > 1000
-    assert {p.name for p in (smoke_run / "checkpoints").iterdir()} == {"latest.npz", "best.npz"}
+    assert {p.name for p in (smoke_run / "checkpoints").iterdir()} == {"latest.npz", "best.npz", "tiles.npz"}
     assert record["morphology"] == {"stroke_m": 0.15, "foot_radius_m": 0.036, "actuator_mass_kg": 0.5, "slide_force_n": 500.0,
                                    "slider_mass_kg": 0.1, "slide_armature_kg": 1.0}
 
@@ -400,7 +400,7 @@ def test_the_shipped_studies_keep_their_recipe_hash():
     terrain = recipe_hash(resolve_config("terrain"))
     for later in ({"ppo.privileged_critic": True}, {"task.rewards.feet_swing_height": -0.05},
                   {"warmup.task.rewards.feet_swing_height": -0.05}, {"task.feet_swing_height_target_m": 0.12},
-                  {"task.curriculum.stairs_tread_m": 0.3}):
+                  {"task.curriculum.stairs_tread_m": 0.3}, {"task.curriculum.flat_level_zero": False}):
         assert recipe_hash(resolve_config("terrain", later)) != terrain, later
     assert recipe_hash(resolve_config("terrain", {"task.rewards.feet_swing_height": 0.0})) == terrain
 
