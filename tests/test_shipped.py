@@ -13,6 +13,7 @@ import pytest
 
 from morphbench import rundir, shipped
 from morphbench.errors import MorphbenchError
+from morphbench.train.config import recipe_hash, resolve_config
 
 FRACTION_TOLERANCE = 0.02
 """How far a command's distance (as a share of its target) may move from the documented number.
@@ -55,23 +56,23 @@ def test_the_readme_study_is_shipped_small_and_says_how_it_was_trained():
 
 def test_the_terrain_study_ships_as_the_readme_reports_it():
     record = shipped.study_record("terrain")
-    assert record["runs"] == ["0-s2", "0.15-s2", "0-s1", "0.15-s1", "0-s0", "0.15-s0"]
-    assert record["trained_by"].startswith("morphbench sweep --strokes 0,0.15 --seeds 2 --preset terrain")
-    seed_1, seed_0 = record["added"]  # trained two and three days later, on another processor
-    assert seed_1["runs"] == ["0-s1", "0.15-s1"] and "--seeds 1 --preset terrain" in seed_1["trained_by"]
-    assert seed_0["runs"] == ["0-s0", "0.15-s0"] and "--seeds 0 --preset terrain" in seed_0["trained_by"]
-    for code in (record["code"], seed_1["code"], seed_0["code"]):
+    assert record["runs"] == ["0-s0", "0.15-s0", "0-s1", "0-s2", "0.15-s1", "0.15-s2"]
+    assert record["trained_by"].startswith("morphbench sweep --strokes 0,0.15 --seeds 0 --preset terrain")
+    plain, prismatic = record["added"]  # trained the same day, on the same processor
+    assert plain["runs"] == ["0-s1", "0-s2"] and "--strokes 0 --seeds 2,1 --preset terrain" in plain["trained_by"]
+    assert prismatic["runs"] == ["0.15-s1", "0.15-s2"] and "--strokes 0.15 --seeds 1,2" in prismatic["trained_by"]
+    for code in (record["code"], plain["code"], prismatic["code"]):
         assert len(code["commit"]) == 40 and code["dirty"] is False
     recipes = {json.loads((shipped.shipped_root() / "terrain" / "runs" / run / "config.json").read_text())["recipe_hash"]
                for run in record["runs"]}
-    assert len(recipes) == 1  # one recipe, so one report compares them
+    assert recipes == {recipe_hash(resolve_config("terrain"))}  # the preset's, so one report compares them
     size = sum(f.stat().st_size for f in (shipped.shipped_root() / "terrain").rglob("*") if f.is_file())
-    assert size < 8_000_000, size  # 4,000 iterations of metrics: about 1 MB per run, packed
-    # The README's terrain rows: each 0.15 m policy meets every walking target, one plain Spot's does.
+    assert size < 9_000_000, size  # 4,000 iterations of metrics with the family levels: about 1.1 MB per run, packed
+    # The README's terrain rows: every policy but plain Spot's seed 2 meets every walking target, and no robot fell.
     assert {run: record["documented"][run]["met"] for run in record["runs"]} == \
-        {"0-s2": False, "0.15-s2": True, "0-s1": True, "0.15-s1": True, "0-s0": False, "0.15-s0": True}
-    assert record["documented"]["0-s2"]["commands"]["forward"]["fell"] == 16
-    assert [record["documented"]["0-s0"]["commands"][c]["fell"] for c in ("forward", "sideways", "yaw")] == [29, 25, 32]
+        {"0-s0": True, "0.15-s0": True, "0-s1": True, "0-s2": False, "0.15-s1": True, "0.15-s2": True}
+    assert all(c["fell"] == 0 for run in record["documented"].values() for c in run["commands"].values())
+    assert record["documented"]["0-s2"]["commands"]["sideways"]["fraction"] < 0.1  # the miss: it does not walk sideways
 
 
 @pytest.mark.parametrize("study, run", SHIPPED_RUNS, ids=[f"{study}/{run}" for study, run in SHIPPED_RUNS])

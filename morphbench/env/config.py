@@ -103,8 +103,9 @@ class CurriculumConfig:
     """A row of flat tiles below level 1 in every column: a robot demoted from level 1 walks on
     flat ground until it crosses 4 m there, as legged_gym's lowest level is nearly flat for every
     family. Without it the stairs' level 1 (5 cm steps) is the floor, and a policy that fails there
-    practises no flat walking after the warm-up. Off in every preset: it kept plain Spot's flat
-    gait in the seeds tried, at lower slope levels (docs/experiments/2026-12-25-flat-level-zero.md)."""
+    practises no flat walking after the warm-up. On in the terrain preset: over three seeds per
+    body none of 576 walking robots fell, where without it plain Spot lost its flat gait in 2 of
+    3; plain Spot climbs the slopes a level or two less (docs/experiments/2026-12-25-flat-level-zero.md)."""
 
 
 @dataclasses.dataclass(frozen=True)

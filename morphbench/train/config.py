@@ -163,7 +163,8 @@ PRESETS: dict[str, TrainConfig] = {
         ppo=CPU_PPO,
         iterations=4000,
         terrain="curriculum",
-        task_overrides=(("commands.heading_share", 0.5),),
+        # A flat row below level 1 (flat_level_zero): without it plain Spot lost its flat gait on the map in 2 of 3 seeds.
+        task_overrides=(("commands.heading_share", 0.5), ("curriculum.flat_level_zero", True)),
         checkpoint_every=10,
         warmup=WarmupStage(iterations=800, terrain="flat", task_overrides=FLAT_TASK),
     ),
