@@ -367,3 +367,55 @@ def test_a_killed_evaluation_leaves_a_whole_one_or_none_and_the_next_gives_the_s
     assert (run / "eval" / "protocol.json").read_bytes() == whole["protocol.json"]
     pd.testing.assert_frame_equal(pd.read_parquet(run / "eval" / "tracking.parquet"), tracking)
     assert sorted(p.name for p in (run / "eval").iterdir()) == sorted(names)  # no temporary left
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def _stop_after(first_line: str):
+    """A print_fn that stops the evaluation once the line of its first part is printed (that part is kept)."""
+    def print_fn(line: str) -> None:
+        if line.startswith(first_line):
+            raise _Interrupted
+    return print_fn
+
+
+def test_an_interrupted_evaluation_goes_on_from_its_finished_terrains(smoke_run, evaluated, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(smoke_run, run, ignore=shutil.ignore_patterns("eval", "walk.json"))
+    settings = dict(runs=2, duration_s=2.0, seed=1)
+    with pytest.raises(_Interrupted):
+        evaluate(run, ("flat", "stairs_up"), print_fn=_stop_after("[1/2]"), **settings)
+    assert not (run / "eval" / "protocol.json").exists()
+    lines = []
+    evaluate(run, ("flat", "stairs_up"), print_fn=lines.append, **settings)
+    assert "kept from an interrupted evaluation" in lines[0] and "kept" not in lines[1]
+    cot, tracking = evaluated  # the same protocol, never interrupted
+    pd.testing.assert_frame_equal(pd.read_csv(run / "eval" / "cot.csv"), cot)
+    pd.testing.assert_frame_equal(pd.read_parquet(run / "eval" / "tracking.parquet"), tracking)
+    assert sorted(p.name for p in (run / "eval").iterdir()) == ["cot.csv", "protocol.json", "tracking.parquet"]
+    # A kept part of another protocol (here another seed) is never taken.
+    with pytest.raises(_Interrupted):
+        evaluate(run, ("flat", "stairs_up"), print_fn=_stop_after("[1/2]"), **settings)
+    lines = []
+    evaluate(run, ("flat",), runs=2, duration_s=2.0, seed=2, print_fn=lines.append)
+    assert "kept" not in lines[0]
+    assert (pd.read_csv(run / "eval" / "cot.csv")["seed"] == 2).all()
+
+
+def test_an_interrupted_ladder_goes_on_from_its_finished_levels(smoke_run, laddered, tmp_path):
+    from morphbench.evaluate.ladder import evaluate_ladder
+
+    run = tmp_path / "run"
+    shutil.copytree(smoke_run, run, ignore=shutil.ignore_patterns("eval", "walk.json"))
+    settings = dict(kinds=("smooth_slope",), levels=(2, 12), runs=2, duration_s=2.0, seed=1)
+    with pytest.raises(_Interrupted):
+        evaluate_ladder(run, print_fn=_stop_after("[1/2]"), **settings)
+    lines = []
+    evaluate_ladder(run, print_fn=lines.append, **settings)
+    assert "kept from an interrupted evaluation" in lines[0] and "kept" not in lines[1]
+    ladder, _ = laddered  # stairs_up and smooth_slope at levels 2 and 12, never interrupted
+    expected = ladder[ladder["terrain"] == "smooth_slope"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(pd.read_csv(run / "eval" / "ladder.csv"), expected)
+    assert not (run / "eval" / "partial-ladder").exists()

@@ -20,7 +20,8 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.protocol import rollout, run_task, tables
+from morphbench.evaluate.parts import FinishedParts
+from morphbench.evaluate.protocol import part_key, rollout, run_task, tables
 from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
 from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.terrain import generators
@@ -55,20 +56,23 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
     if adapt_policy is not None:
         policy = adapt_policy(policy)
     morphology, task = run.body, run_task(run)
+    out = run.directory / rundir.EVAL
+    parts = None if adapt_policy is not None else FinishedParts(out, "ladder", part_key(run, which, task, {
+        "runs": checked.runs, "duration_s": checked.duration_s, "seed": checked.seed, "action": action}))
     frames = []
     for number, (kind, level) in enumerate([(k, lv) for k in kinds for lv in levels], 1):
-        data = rollout(policy, morphology, kind, checked.runs, checked.duration_s, checked.seed, task, level)
-        rows, _ = tables(data, kind, checked.seed, morphology.stroke_m)
-        frame = pd.DataFrame(rows)
-        frame["level"], frame["difficulty"] = level, difficulty(kind, level)
-        commanded = np.linalg.norm(data["command"][..., :2], axis=-1)  # [T, runs]
-        frame["commanded_speed_mps"] = [float(commanded[:int(round(d / data["dt"])), r].mean())
-                                        for r, d in enumerate(frame["duration_s"])]
-        frames.append(frame[rundir.LADDER_COLUMNS])
+        finished = parts.get(f"{kind}-L{level}", ("rows",)) if parts else None
+        if finished:
+            frame = finished[0]
+        else:
+            frame = _ladder_rows(policy, morphology, task, kind, level, checked)
+            if parts:
+                parts.put(f"{kind}-L{level}", {"rows": frame})
+        frames.append(frame)
         ratio = frame["mean_speed_mps"].sum() / frame["commanded_speed_mps"].sum()
         print_fn(f"[{number}/{len(kinds) * len(levels)}] {kind:<17} level {level:>2} ({difficulty(kind, level):.3f})  "
-                 f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}")
-    out = run.directory / rundir.EVAL
+                 f"speed {ratio:4.0%} of commanded  fell {int(frame['fell'].sum())}/{checked.runs}"
+                 + ("  (kept from an interrupted evaluation)" if finished else ""))
     out.mkdir(exist_ok=True)
     # ladder.json is the ladder's commit, as protocol.json is the protocol's (`protocol.evaluate`).
     (out / rundir.LADDER_PROTOCOL).unlink(missing_ok=True)
@@ -78,6 +82,20 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
     write_atomically(out / rundir.LADDER_PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(kinds), "levels": list(levels), "runs": checked.runs, "duration_s": checked.duration_s,
          "seed": checked.seed, "checkpoint": which, "action": action}, indent=2)))
+    if parts:
+        parts.clear()
     print_fn(f"wrote {out / rundir.LADDER}")
     return out / rundir.LADDER
+
+
+def _ladder_rows(policy: Callable, morphology, task: tuple, kind: str, level: int, checked: Protocol) -> pd.DataFrame:
+    """One family at one level: the protocol's rows, with the level, its difficulty and the commanded speed."""
+    data = rollout(policy, morphology, kind, checked.runs, checked.duration_s, checked.seed, task, level)
+    rows, _ = tables(data, kind, checked.seed, morphology.stroke_m)
+    frame = pd.DataFrame(rows)
+    frame["level"], frame["difficulty"] = level, difficulty(kind, level)
+    commanded = np.linalg.norm(data["command"][..., :2], axis=-1)  # [T, runs]
+    frame["commanded_speed_mps"] = [float(commanded[:int(round(d / data["dt"])), r].mean())
+                                    for r, d in enumerate(frame["duration_s"])]
+    return frame[rundir.LADDER_COLUMNS]
 

@@ -29,6 +29,7 @@ from morphbench.env import make_env
 from morphbench.env.config import CommandConfig
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.knee import knee_excess
+from morphbench.evaluate.parts import FinishedParts, file_digest
 from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.morphology import Morphology
@@ -167,6 +168,14 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     return rows, pd.concat(frames, ignore_index=True)
 
 
+def part_key(run: rundir.RunRecord, which: str, task: tuple, settings: dict) -> dict:
+    """What a kept part of an evaluation was measured with (`parts.FinishedParts`): the protocol's
+    settings, the run's task and the checkpoint's bytes."""
+    checkpoint = rundir.checkpoint_path(run.directory, which)
+    return {**settings, "checkpoint": which, "task": [list(item) for item in task],
+            "checkpoint_sha256": file_digest(checkpoint) if checkpoint.is_file() else None}
+
+
 def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
              duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
              print_fn: Callable[[str], None] = functools.partial(print, flush=True),
@@ -182,18 +191,28 @@ def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     if adapt_policy is not None:
         policy = adapt_policy(policy)
     morphology, task = run.body, run_task(run)
+    out = run.directory / rundir.EVAL
+    # An adapted policy is not the checkpoint's: its parts are never kept.
+    parts = None if adapt_policy is not None else FinishedParts(out, "protocol", part_key(run, which, task, {
+        "runs": runs, "duration_s": duration_s, "seed": seed, "action": action}))
     cot_rows, tracking = [], []
     for number, kind in enumerate(terrains, 1):
-        rows, frame = tables(rollout(policy, morphology, kind, runs, duration_s, seed, task), kind, seed,
-                             morphology.stroke_m)
+        finished = parts.get(kind, ("cot", "tracking")) if parts else None
+        if finished:
+            rows, frame = finished[0].to_dict("records"), finished[1]
+        else:
+            rows, frame = tables(rollout(policy, morphology, kind, runs, duration_s, seed, task), kind, seed,
+                                 morphology.stroke_m)
+            if parts:
+                parts.put(kind, {"cot": pd.DataFrame(rows, columns=COT_COLUMNS), "tracking": frame})
         cot_rows += rows
         tracking.append(frame)
         fell = sum(r["fell"] for r in rows)
         stood = [r["cot"] for r in rows if not r["fell"] and np.isfinite(r["cot"])]
         mean_cot = float(np.mean(stood)) if stood else float("nan")
         print_fn(f"[{number}/{len(terrains)}] {kind:<17} CoT {mean_cot:6.3f} (runs that stood)  "
-                 f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}")
-    out = run.directory / rundir.EVAL
+                 f"speed {np.mean([r['mean_speed_mps'] for r in rows]):.2f} m/s  fell {fell}/{runs}"
+                 + ("  (kept from an interrupted evaluation)" if finished else ""))
     out.mkdir(exist_ok=True)
     # protocol.json is the evaluation's commit: it goes first and comes back last, so a killed or
     # failed write leaves cot.csv and tracking.parquet without it, which every reader takes as no
@@ -207,6 +226,8 @@ def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     write_atomically(out / rundir.PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(terrains), "runs": runs, "duration_s": duration_s, "seed": seed, "checkpoint": which,
          "action": action, "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
+    if parts:
+        parts.clear()
     print_fn(f"{int(cot['fell'].sum())} of {len(cot)} runs fell (kept in cot.csv, flagged in 'fell'); "
              f"wrote {out / 'cot.csv'} and {out / 'tracking.parquet'}")
     return out
