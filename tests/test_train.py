@@ -569,9 +569,19 @@ def test_a_resumed_run_puts_its_robots_back_on_the_curriculum_levels_they_had_re
         return env_state
 
     monkeypatch.setattr(Learner, "reset_envs", spy)
+    # As if another checkout and host had started the run: config.json keeps them, and lists this one.
+    record = json.loads((run_dir / "config.json").read_text())
+    started = {"commit": "0" * 40, "dirty": False}
+    (run_dir / "config.json").write_text(json.dumps({**record, "code": started,
+                                                     "device": {**record["device"], "host": "first-host"}}))
     lines = []
     runner.train(0.0, config, run_dir, backend="mujoco", resume=True, print_fn=lines.append)
     assert "resuming from iteration 4 (1,024 env steps)" in lines
+    record = json.loads((run_dir / "config.json").read_text())
+    assert record["code"] == started and record["device"]["host"] == "first-host"
+    [resumed] = record["resumed"]
+    assert resumed["from_iteration"] == 4 and resumed["code"]["commit"] != started["commit"]
+    assert resumed["device"]["host"] != "first-host" and resumed["libraries"]["mujoco"] == record["libraries"]["mujoco"]
     np.testing.assert_array_equal(given[-1], rows)  # every robot starts on its saved tile
     assert not any("no robot tiles" in line for line in lines)
 

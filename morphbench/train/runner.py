@@ -56,6 +56,10 @@ def config_record(morphology: Morphology, config: TrainConfig, seed: int, backen
     }
 
 
+PROVENANCE = ("code", "libraries", "device")
+"""What produced a run (`provenance`): a resumed run keeps the first and lists the others under "resumed"."""
+
+
 def _plain(value: Any) -> Any:
     return list(value) if isinstance(value, (list, tuple)) else value
 
@@ -227,8 +231,8 @@ def train(
     if init_from is not None:
         warm_state, record["init_from"] = _warm_start(init_from, morphology, record)
     config_path = rundir.config_path(run_dir)
-    if resume and config_path.exists():
-        previous = rundir.read_record(run_dir)
+    previous = rundir.read_record(run_dir) if resume and config_path.exists() else None
+    if previous is not None:
         if (previous["recipe_hash"], Morphology.from_record(previous), previous["seed"]) != (
                 record["recipe_hash"], morphology, seed) or previous.get("init_from") != record.get("init_from"):
             raise MorphbenchError(f"{str(run_dir)!r} holds a run with another recipe, body, seed or starting point.")
@@ -242,6 +246,11 @@ def train(
         # Weights and observation statistics carry over; optimiser, step count and key start afresh.
         state = state._replace(params=warm_state.params, normalizer_params=warm_state.normalizer_params)
     start_iteration = int(state.iteration)
+    if resuming and previous is not None:
+        # config.json keeps what started the run; each resumption adds what carried it on.
+        carried_on = {"from_iteration": start_iteration, **{key: record[key] for key in PROVENANCE}}
+        record = {**record, **{key: previous[key] for key in PROVENANCE if key in previous},
+                  "resumed": previous.get("resumed", []) + [carried_on]}
     # The best checkpoint is the best of the last stage: a flat warm-up earns more than the map.
     log = MetricsLog(run_dir, keep_through_iteration=start_iteration,
                      best_after_iteration=warmup_end)  # a damaged log is refused here
