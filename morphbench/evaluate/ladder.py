@@ -20,8 +20,8 @@ import pandas as pd
 
 from morphbench import rundir
 from morphbench.errors import MorphbenchError
-from morphbench.evaluate.parts import FinishedParts
-from morphbench.evaluate.protocol import part_key, rollout, run_task, tables
+from morphbench.evaluate.parts import FinishedParts, evaluation_key
+from morphbench.evaluate.protocol import rollout, run_task, tables
 from morphbench.evaluate.settings import LADDER_LEVELS, Protocol
 from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.terrain import generators
@@ -57,17 +57,16 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
         policy = adapt_policy(policy)
     morphology, task = run.body, run_task(run)
     out = run.directory / rundir.EVAL
-    parts = None if adapt_policy is not None else FinishedParts(out, "ladder", part_key(run, which, task, {
+    parts = FinishedParts(out, "ladder", None if adapt_policy is not None else evaluation_key(run, which, task, {
         "runs": checked.runs, "duration_s": checked.duration_s, "seed": checked.seed, "action": action}))
     frames = []
     for number, (kind, level) in enumerate([(k, lv) for k in kinds for lv in levels], 1):
-        finished = parts.get(f"{kind}-L{level}", ("rows",)) if parts else None
+        finished = parts.get(f"{kind}-L{level}")
         if finished:
-            frame = finished[0]
+            frame = finished["rows"]
         else:
             frame = _ladder_rows(policy, morphology, task, kind, level, checked)
-            if parts:
-                parts.put(f"{kind}-L{level}", {"rows": frame})
+            parts.put(f"{kind}-L{level}", {"rows": frame})
         frames.append(frame)
         ratio = frame["mean_speed_mps"].sum() / frame["commanded_speed_mps"].sum()
         print_fn(f"[{number}/{len(kinds) * len(levels)}] {kind:<17} level {level:>2} ({difficulty(kind, level):.3f})  "
@@ -82,8 +81,7 @@ def evaluate_ladder(run: rundir.RunLike, kinds: tuple[str, ...] = generators.TRA
     write_atomically(out / rundir.LADDER_PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(kinds), "levels": list(levels), "runs": checked.runs, "duration_s": checked.duration_s,
          "seed": checked.seed, "checkpoint": which, "action": action}, indent=2)))
-    if parts:
-        parts.clear()
+    parts.clear()
     print_fn(f"wrote {out / rundir.LADDER}")
     return out / rundir.LADDER
 

@@ -17,9 +17,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from morphbench.files import write_atomically
+from morphbench import rundir
+from morphbench.files import write_atomically, write_text_atomically
 
 KEY = "key.json"
+DONE_SUFFIX = ".done"
+"""Written after a part's tables: without it they are not a finished part (a kill in the writing)."""
 
 
 def file_digest(path: Path) -> str:
@@ -31,34 +34,45 @@ def file_digest(path: Path) -> str:
     return digest.hexdigest()
 
 
-class FinishedParts:
-    """Tables of finished parts, by part name ('flat', 'stairs_up-L4'), under `eval_dir`/partial-`name`."""
+def evaluation_key(run: rundir.RunRecord, which: str, task: tuple, settings: dict) -> dict:
+    """What a kept part was measured with: the protocol's settings, the run's task and the checkpoint's bytes."""
+    checkpoint = rundir.checkpoint_path(run.directory, which)
+    return {**settings, "checkpoint": which, "task": [list(item) for item in task],
+            "checkpoint_sha256": file_digest(checkpoint) if checkpoint.is_file() else None}
 
-    def __init__(self, eval_dir: Path, name: str, key: dict):
+
+class FinishedParts:
+    """Tables of finished parts, by part name ('flat', 'stairs_up-L4'), under `eval_dir`/partial-`name`.
+    With key None (an adapted policy, which is not the checkpoint's) nothing is kept or taken."""
+
+    def __init__(self, eval_dir: Path, name: str, key: dict | None):
         self.folder = eval_dir / f"partial-{name}"
-        self._key = json.dumps(key, sort_keys=True, default=str)
+        self.active = key is not None
+        if not self.active:
+            return
+        key_text = json.dumps(key, sort_keys=True, default=str)
         key_file = self.folder / KEY
-        if self.folder.is_dir() and not (key_file.is_file() and key_file.read_text() == self._key):
+        if self.folder.is_dir() and not (key_file.is_file() and key_file.read_text() == key_text):
             shutil.rmtree(self.folder)  # parts of another evaluation: never mixed into this one
         if not self.folder.is_dir():
             self.folder.mkdir(parents=True)
-            write_atomically(key_file, lambda tmp: tmp.write_text(self._key))
+            write_text_atomically(key_file, key_text)
 
-    def _path(self, part: str, table: str) -> Path:
-        return self.folder / f"{part}.{table}.parquet"
-
-    def get(self, part: str, tables: tuple[str, ...]) -> list[pd.DataFrame] | None:
-        """The part's tables, or None if it did not finish. The first table is written last (`put`),
-        so its presence means the others are whole."""
-        if not self._path(part, tables[0]).is_file():
+    def get(self, part: str) -> dict[str, pd.DataFrame] | None:
+        """The part's tables by name, or None if it did not finish."""
+        if not (self.active and (self.folder / f"{part}{DONE_SUFFIX}").is_file()):
             return None
-        return [pd.read_parquet(self._path(part, table)) for table in tables]
+        return {path.name.split(".")[1]: pd.read_parquet(path) for path in sorted(self.folder.glob(f"{part}.*.parquet"))}
 
     def put(self, part: str, frames: dict[str, pd.DataFrame]) -> None:
-        """Write a finished part's tables; the first one last, as the part's commit."""
-        names = list(frames)
-        for table in names[1:] + names[:1]:
-            write_atomically(self._path(part, table), lambda tmp, t=table: frames[t].to_parquet(tmp, index=False))
+        """Write a finished part's tables, then its done marker."""
+        if not self.active:
+            return
+        for table, frame in frames.items():
+            write_atomically(self.folder / f"{part}.{table}.parquet", lambda tmp, f=frame: f.to_parquet(tmp, index=False))
+        write_text_atomically(self.folder / f"{part}{DONE_SUFFIX}", "")
 
     def clear(self) -> None:
-        shutil.rmtree(self.folder, ignore_errors=True)
+        """Once the whole evaluation is written; an inactive one leaves another's parts alone."""
+        if self.active:
+            shutil.rmtree(self.folder, ignore_errors=True)

@@ -29,7 +29,7 @@ from morphbench.env import make_env
 from morphbench.env.config import CommandConfig
 from morphbench.evaluate.cot import cost_of_transport
 from morphbench.evaluate.knee import knee_excess
-from morphbench.evaluate.parts import FinishedParts, file_digest
+from morphbench.evaluate.parts import FinishedParts, evaluation_key
 from morphbench.evaluate.settings import Protocol, evaluation_task
 from morphbench.files import existing_output_folder, remove_stale_temporaries, write_atomically
 from morphbench.morphology import Morphology
@@ -168,14 +168,6 @@ def tables(data: dict, kind: str, seed: int, stroke_m: float) -> tuple[list[dict
     return rows, pd.concat(frames, ignore_index=True)
 
 
-def part_key(run: rundir.RunRecord, which: str, task: tuple, settings: dict) -> dict:
-    """What a kept part of an evaluation was measured with (`parts.FinishedParts`): the protocol's
-    settings, the run's task and the checkpoint's bytes."""
-    checkpoint = rundir.checkpoint_path(run.directory, which)
-    return {**settings, "checkpoint": which, "task": [list(item) for item in task],
-            "checkpoint_sha256": file_digest(checkpoint) if checkpoint.is_file() else None}
-
-
 def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, runs: int = Protocol.runs,
              duration_s: float = Protocol.duration_s, seed: int = Protocol.seed, which: str = Protocol.checkpoint,
              print_fn: Callable[[str], None] = functools.partial(print, flush=True),
@@ -193,18 +185,17 @@ def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     morphology, task = run.body, run_task(run)
     out = run.directory / rundir.EVAL
     # An adapted policy is not the checkpoint's: its parts are never kept.
-    parts = None if adapt_policy is not None else FinishedParts(out, "protocol", part_key(run, which, task, {
+    parts = FinishedParts(out, "protocol", None if adapt_policy is not None else evaluation_key(run, which, task, {
         "runs": runs, "duration_s": duration_s, "seed": seed, "action": action}))
     cot_rows, tracking = [], []
     for number, kind in enumerate(terrains, 1):
-        finished = parts.get(kind, ("cot", "tracking")) if parts else None
+        finished = parts.get(kind)
         if finished:
-            rows, frame = finished[0].to_dict("records"), finished[1]
+            rows, frame = finished["cot"].to_dict("records"), finished["tracking"]
         else:
             rows, frame = tables(rollout(policy, morphology, kind, runs, duration_s, seed, task), kind, seed,
                                  morphology.stroke_m)
-            if parts:
-                parts.put(kind, {"cot": pd.DataFrame(rows, columns=COT_COLUMNS), "tracking": frame})
+            parts.put(kind, {"cot": pd.DataFrame(rows, columns=COT_COLUMNS), "tracking": frame})
         cot_rows += rows
         tracking.append(frame)
         fell = sum(r["fell"] for r in rows)
@@ -226,8 +217,7 @@ def evaluate(run: rundir.RunLike, terrains: tuple[str, ...] = EVALUATION_KINDS, 
     write_atomically(out / rundir.PROTOCOL, lambda tmp: tmp.write_text(json.dumps(
         {"terrains": list(terrains), "runs": runs, "duration_s": duration_s, "seed": seed, "checkpoint": which,
          "action": action, "min_command_speed_mps": MIN_COMMAND_SPEED_MPS}, indent=2)))
-    if parts:
-        parts.clear()
+    parts.clear()
     print_fn(f"{int(cot['fell'].sum())} of {len(cot)} runs fell (kept in cot.csv, flagged in 'fell'); "
              f"wrote {out / 'cot.csv'} and {out / 'tracking.parquet'}")
     return out
