@@ -419,3 +419,18 @@ def test_an_interrupted_ladder_goes_on_from_its_finished_levels(smoke_run, ladde
     expected = ladder[ladder["terrain"] == "smooth_slope"].reset_index(drop=True)
     pd.testing.assert_frame_equal(pd.read_csv(run / "eval" / "ladder.csv"), expected)
     assert not (run / "eval" / "partial-ladder").exists()
+
+
+def test_a_stray_or_unreadable_partial_folder_is_started_afresh(smoke_run, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(smoke_run, run, ignore=shutil.ignore_patterns("eval", "walk.json"))
+    (run / "eval").mkdir()
+    (run / "eval" / "partial-protocol").write_text("not a folder")
+    evaluate(run, ("flat",), runs=1, duration_s=1.0, seed=1, print_fn=lambda _: None)
+    assert sorted(p.name for p in (run / "eval").iterdir()) == ["cot.csv", "protocol.json", "tracking.parquet"]
+    with pytest.raises(_Interrupted):
+        evaluate(run, ("flat", "stairs_up"), runs=1, duration_s=1.0, seed=1, print_fn=_stop_after("[1/2]"))
+    (run / "eval" / "partial-protocol" / "key.json").write_bytes(b"\xff\xfe")  # unreadable as text
+    lines = []
+    evaluate(run, ("flat",), runs=1, duration_s=1.0, seed=1, print_fn=lines.append)
+    assert "kept" not in lines[0] and not (run / "eval" / "partial-protocol").exists()

@@ -41,6 +41,14 @@ def evaluation_key(run: rundir.RunRecord, which: str, task: tuple, settings: dic
             "checkpoint_sha256": file_digest(checkpoint) if checkpoint.is_file() else None}
 
 
+def _holds(key_file: Path, key_text: str) -> bool:
+    """Whether a kept key is this evaluation's; a missing or unreadable one is not."""
+    try:
+        return key_file.read_text() == key_text
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 class FinishedParts:
     """Tables of finished parts, by part name ('flat', 'stairs_up-L4'), under `eval_dir`/partial-`name`.
     With key None (an adapted policy, which is not the checkpoint's) nothing is kept or taken."""
@@ -51,12 +59,13 @@ class FinishedParts:
         if not self.active:
             return
         key_text = json.dumps(key, sort_keys=True, default=str)
-        key_file = self.folder / KEY
-        if self.folder.is_dir() and not (key_file.is_file() and key_file.read_text() == key_text):
+        if self.folder.is_dir() and not _holds(self.folder / KEY, key_text):
             shutil.rmtree(self.folder)  # parts of another evaluation: never mixed into this one
+        elif self.folder.exists() and not self.folder.is_dir():
+            self.folder.unlink()  # a stray file of that name holds no parts
         if not self.folder.is_dir():
             self.folder.mkdir(parents=True)
-            write_text_atomically(key_file, key_text)
+            write_text_atomically(self.folder / KEY, key_text)
 
     def get(self, part: str) -> dict[str, pd.DataFrame] | None:
         """The part's tables by name, or None if it did not finish."""
